@@ -6,13 +6,14 @@ Model (sagittal plane, SI units; parameter keys of ``models/params/paper_biped.t
   hip and knee angle per leg (conventions at the top of the parameter file), and the gearhead-output
   angle ``theta_j`` of each motor j = l1 l2 l3 r1 r2 r3 (positive winds the tendon in).
 - Carriage: x slide with bearing friction ``F = -F_c tanh(dx / v_x) - b_x dx`` [carriage.*]; the z
-  slide rests on the gantry support from below, ``F = max(0, -k_g z - d_g dz)`` while ``z < 0``
-  and nothing above it [gantry.*], so the legs can lift the carriage.
+  slide rests on the gantry support from below, ``F = max(0, -k_g z (1 - a_g dz))`` while ``z < 0``
+  and nothing above it (Hunt-Crossley, as the feet) [gantry.*], so the legs can lift the carriage.
 - Legs: thigh and shank as rigid links (mass, centre of mass, inertia [mass.*]) in an Exudyn
   kinematic tree; compliant joint stops beyond [joint_limits.*_min/_max]:
   ``tau = -k_l (q - q_max) - d_l dq`` clipped to push back only.
 - Ball foot of radius r_f [geometry.foot_radius]: penetration ``d = z_ground + r_f - z_foot``;
-  normal force ``F_n = max(0, k_c d - d_c dz_foot)`` while ``d > 0``; Coulomb friction
+  normal force ``F_n = max(0, k_c d (1 - a_c dz_foot))`` while ``d > 0`` (Hunt-Crossley: the
+  damping grows from zero with d, so the force does not jump at touch-down); Coulomb friction
   regularised by a stick spring (elastic-plastic): ``F_t = clip(-k_s (u - a) - d_s v_t,
   -mu F_n, mu F_n)`` with u the slip coordinate of the contact point (foot centre x plus rolling,
   ``r_f (q_hip - q_knee)``), v_t its rate, and the anchor a moved between integration steps so
@@ -67,7 +68,7 @@ UNIT_PARAMETERS: dict[str, tuple[str, str]] = {
     "tendon_damping": ("tendon_damping", "N*s/m"),
     "tendon_slack": ("tendon_slack", "m"),
     "contact_stiffness": ("contact_stiffness", "N/m"),
-    "contact_damping": ("contact_damping", "N*s/m"),
+    "contact_dissipation": ("contact_dissipation", "s/m"),
     "friction_coefficient": ("friction_coefficient", "1"),
     "carriage_friction_force": ("carriage_friction_force", "N"),
     "internal_step": ("internal_step", "s"),

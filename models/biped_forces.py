@@ -24,7 +24,7 @@ contact_ft[18:20], excursion[20:26], excursion_rate[26:32], slip coordinate of e
 
 # indices into the packed parameter vector
 (P_L1, P_L2, P_RF, P_HMIN, P_HMAX, P_KMIN, P_KMAX, P_KLIM, P_DLIM, P_RS, P_R, P_KT, P_I0, P_BV,
- P_WF, P_K, P_C, P_SLACK, P_ETA, P_N, P_FCX, P_BX, P_VX, P_HH, P_KG, P_DG, P_GH, P_KC, P_DC, P_MU,
+ P_WF, P_K, P_C, P_SLACK, P_ETA, P_N, P_FCX, P_BX, P_VX, P_HH, P_KG, P_AG, P_GH, P_KC, P_AC, P_MU,
  P_KS, P_DS, P_SIZE) = range(33)
 
 
@@ -42,8 +42,9 @@ def pack_parameters(p: BipedParameters) -> np.ndarray:
     vec[P_ETA], vec[P_N] = p.gear_efficiency, p.gear_ratio
     vec[P_FCX], vec[P_BX], vec[P_VX] = (p.carriage_friction_force, p.carriage_viscous_friction,
                                         p.carriage_friction_velocity)
-    vec[P_HH], vec[P_KG], vec[P_DG] = p.hip_height, p.support_stiffness, p.support_damping
-    vec[P_GH], vec[P_KC], vec[P_DC] = p.ground_height, p.contact_stiffness, p.contact_damping
+    vec[P_HH], vec[P_KG], vec[P_AG] = p.hip_height, p.support_stiffness, p.support_dissipation
+    vec[P_GH], vec[P_KC], vec[P_AC] = (p.ground_height, p.contact_stiffness,
+                                        p.contact_dissipation)
     vec[P_MU] = p.friction_coefficient
     vec[P_KS], vec[P_DS] = p.stick_stiffness, p.stick_damping
     return vec
@@ -59,6 +60,16 @@ def _stop_torque(q: float, dq: float, lo: float, hi: float, k: float, d: float) 
         tau = k * (lo - q) - d * dq
         return tau if tau > 0.0 else 0.0
     return 0.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _hunt_crossley(pen: float, dpen: float, k: float, a: float) -> float:
+    """Hunt-Crossley penalty force k d (1 + a dd) of a penetration d > 0 (m) growing at dd
+    (m/s), clipped to push only (N). Its damping grows with d from zero, so the force is
+    continuous at touch-down, unlike k d + c dd, which jumps by c dd there (an O(h) error for a
+    fixed-step integrator at every touch-down) and is not the physics of a ball meeting a floor."""
+    f = k * pen * (1.0 + a * dpen)
+    return f if f > 0.0 else 0.0
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -123,9 +134,7 @@ def evaluate_with(y: np.ndarray, ctx: np.ndarray, trig: tuple) -> None:
     xd, zc, zd = y[n], y[1], y[n + 1]
     ctx[fo] = -ctx[pp + P_FCX] * math.tanh(xd / ctx[pp + P_VX]) - ctx[pp + P_BX] * xd
     if zc < 0.0:
-        fg = -ctx[pp + P_KG] * zc - ctx[pp + P_DG] * zd
-        if fg > 0.0:
-            ctx[fo + 1] += fg
+        ctx[fo + 1] += _hunt_crossley(-zc, -zd, ctx[pp + P_KG], ctx[pp + P_AG])
     l1, l2, rf = ctx[pp + P_L1], ctx[pp + P_L2], ctx[pp + P_RF]
     split = ctx[C_SPLIT] > 0.5
     for leg in range(2):
@@ -237,12 +246,12 @@ def _foot(y: np.ndarray, ctx: np.ndarray, leg: int, trig: tuple) -> tuple:
     ih = 2 + 2 * leg
     return _foot_of(y[ih], y[ih + 1], y[n + ih], y[n + ih + 1], y[0], y[1], y[n + 1],
                     ctx[pp + P_L1], ctx[pp + P_L2], ctx[pp + P_RF], ctx[pp + P_HH],
-                    ctx[pp + P_GH], ctx[pp + P_KC], ctx[pp + P_DC], leg_trig_of(trig, leg))
+                    ctx[pp + P_GH], ctx[pp + P_KC], ctx[pp + P_AC], leg_trig_of(trig, leg))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _foot_of(qh: float, qk: float, dqh: float, dqk: float, x: float, z: float, dz: float,
-             l1: float, l2: float, rf: float, hh: float, gh: float, kc: float, dc: float,
+             l1: float, l2: float, rf: float, hh: float, gh: float, kc: float, ac: float,
              trig: tuple) -> tuple:
     """:func:`_foot` on scalars (no array argument: each one costs an atomic reference count)."""
     phi = qh - qk
@@ -253,9 +262,7 @@ def _foot_of(qh: float, qk: float, dqh: float, dqk: float, x: float, z: float, d
     pen = gh + rf - fz
     if pen > 0.0:
         dfz = dz + l1 * sh * dqh + l2 * sp * (dqh - dqk)
-        fn = kc * pen - dc * dfz
-        if fn < 0.0:
-            fn = 0.0
+        fn = _hunt_crossley(pen, -dfz, kc, ac)
     return fx, fz, fn, fx + rf * phi
 
 

@@ -58,10 +58,10 @@ _SPEC: dict[str, tuple[str, str, float | None, float | None]] = {
     "carriage_friction_velocity": ("carriage.friction_velocity", "m/s", _POSITIVE, None),
     "hip_height": ("gantry.hip_height", "m", -10.0, 10.0),
     "support_stiffness": ("gantry.support_stiffness", "N/m", _POSITIVE, None),
-    "support_damping": ("gantry.support_damping", "N*s/m", 0.0, None),
+    "support_dissipation": ("gantry.support_dissipation", "s/m", 0.0, None),
     "ground_height": ("ground.height", "m", -10.0, 10.0),
     "contact_stiffness": ("ground.contact_stiffness", "N/m", 0.0, None),
-    "contact_damping": ("ground.contact_damping", "N*s/m", 0.0, None),
+    "contact_dissipation": ("ground.contact_dissipation", "s/m", 0.0, None),
     "friction_coefficient": ("ground.friction_coefficient", "1", 0.0, 10.0),
     "stick_stiffness": ("ground.stick_stiffness", "N/m", 0.0, None),
     "stick_damping": ("ground.stick_damping", "N*s/m", 0.0, None),
@@ -113,10 +113,10 @@ class BipedParameters:
     carriage_friction_velocity: float
     hip_height: float
     support_stiffness: float
-    support_damping: float
+    support_dissipation: float
     ground_height: float
     contact_stiffness: float
-    contact_damping: float
+    contact_dissipation: float
     friction_coefficient: float
     stick_stiffness: float
     stick_damping: float
