@@ -10,7 +10,9 @@ Model (sagittal plane, SI units; parameter keys of ``models/params/paper_biped.t
   and nothing above it (Hunt-Crossley, as the feet) [gantry.*], so the legs can lift the carriage.
 - Legs: thigh and shank as rigid links (mass, centre of mass, inertia [mass.*]) in an Exudyn
   kinematic tree; compliant joint stops beyond [joint_limits.*_min/_max]:
-  ``tau = -k_l (q - q_max) - d_l dq`` clipped to push back only.
+  ``tau = -max(0, k_l p (1 + a_l dp))`` with the penetration ``p = q - q_max > 0`` (mirrored at
+  q_min), Hunt-Crossley as the feet: the damping grows from zero with p, so the torque does not
+  jump when a joint enters its stop (a jump costs the fixed-step RK44 its order).
 - Ball foot of radius r_f [geometry.foot_radius]: penetration ``d = z_ground + r_f - z_foot``;
   normal force ``F_n = max(0, k_c d (1 - a_c dz_foot))`` while ``d > 0`` (Hunt-Crossley: the
   damping grows from zero with d, so the force does not jump at touch-down); Coulomb friction

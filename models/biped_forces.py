@@ -34,7 +34,7 @@ def pack_parameters(p: BipedParameters) -> np.ndarray:
     vec[P_L1], vec[P_L2], vec[P_RF] = p.thigh_length, p.shank_length, p.foot_radius
     vec[P_HMIN], vec[P_HMAX] = p.hip_min, p.hip_max
     vec[P_KMIN], vec[P_KMAX] = p.knee_min, p.knee_max
-    vec[P_KLIM], vec[P_DLIM] = p.limit_stiffness, p.limit_damping
+    vec[P_KLIM], vec[P_DLIM] = p.limit_stiffness, p.limit_dissipation
     vec[P_RS], vec[P_R], vec[P_KT] = p.spool_radius, p.terminal_resistance, p.torque_constant
     vec[P_I0], vec[P_BV] = p.no_load_current, p.motor_viscous_friction
     vec[P_WF] = p.motor_friction_velocity
@@ -51,14 +51,15 @@ def pack_parameters(p: BipedParameters) -> np.ndarray:
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _stop_torque(q: float, dq: float, lo: float, hi: float, k: float, d: float) -> float:
-    """Compliant joint stop: spring-damper beyond a limit that only pushes back (N m)."""
+def _stop_torque(q: float, dq: float, lo: float, hi: float, k: float, a: float) -> float:
+    """Compliant joint stop beyond a limit, Hunt-Crossley like the contacts: k p (1 + a dp) of
+    the penetration p > 0 (rad) growing at dp (rad/s), pushing back only (N m). Its damping
+    k a p grows from zero with p, so the torque is continuous when the joint enters the stop;
+    k p + d dq jumped by d dq there, an O(h) error of the fixed-step RK44 at every entry."""
     if q > hi:
-        tau = -k * (q - hi) - d * dq
-        return tau if tau < 0.0 else 0.0
+        return -_hunt_crossley(q - hi, dq, k, a)
     if q < lo:
-        tau = k * (lo - q) - d * dq
-        return tau if tau > 0.0 else 0.0
+        return _hunt_crossley(lo - q, -dq, k, a)
     return 0.0
 
 

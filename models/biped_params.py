@@ -26,7 +26,7 @@ _SPEC: dict[str, tuple[str, str, float | None, float | None]] = {
     "knee_min": ("joint_limits.knee_min", "rad", -3.2, 3.2),
     "knee_max": ("joint_limits.knee_max", "rad", -3.2, 3.2),
     "limit_stiffness": ("joint_limits.stiffness", "N*m/rad", 0.0, None),
-    "limit_damping": ("joint_limits.damping", "N*m*s/rad", 0.0, None),
+    "limit_dissipation": ("joint_limits.dissipation", "s/rad", 0.0, None),
     "spool_radius": ("routing.spool_radius", "m", _POSITIVE, 0.1),
     "nominal_voltage": ("motor.nominal_voltage", "V", _POSITIVE, 1000.0),
     "no_load_speed": ("motor.no_load_speed", "rad/s", _POSITIVE, None),
@@ -81,7 +81,7 @@ class BipedParameters:
     knee_min: float
     knee_max: float
     limit_stiffness: float
-    limit_damping: float
+    limit_dissipation: float
     spool_radius: float
     nominal_voltage: float
     no_load_speed: float

@@ -158,7 +158,7 @@ def _energy(p, q: np.ndarray, qd: np.ndarray) -> float:
 
 def test_energy_drift_below_half_a_percent_without_friction_damping_and_input():
     lossless = RAW.with_values({
-        "tendon.damping": 0.0, "joint_limits.damping": 0.0, "gantry.support_dissipation": 0.0,
+        "tendon.damping": 0.0, "joint_limits.dissipation": 0.0, "gantry.support_dissipation": 0.0,
         "ground.contact_dissipation": 0.0, "ground.friction_coefficient": 0.0,
         "carriage.friction_force": 0.0, "carriage.viscous_friction": 0.0,
         "motor.torque_constant": 0.0, "motor.viscous_friction": 0.0,

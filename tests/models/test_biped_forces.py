@@ -1,0 +1,67 @@
+"""The force law's smoothness at onset and the integration order it buys (issue 3, item 7).
+
+A fixed-step RK44 keeps its order only where the right-hand side is continuous in the state: a
+force that jumps when a joint enters its stop costs O(h) once per entry, and the babbling enters
+the stops many times a second. These tests pin down the Hunt-Crossley joint stop (torque
+continuous at entry) and that the error in the air then falls faster than first order in h.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from models import PAPER_BIPED, load_biped_parameters
+from models.biped_forces import _stop_torque
+from tests.models.plant_runs import drive, random_pwm, started
+
+P = load_biped_parameters(PAPER_BIPED)
+ANGLES = ["q_hip_l", "q_knee_l", "q_hip_r", "q_knee_r"]
+
+
+def test_joint_stop_torque_matches_hunt_crossley_by_hand():
+    k, a = P.limit_stiffness, P.limit_dissipation
+    p, dp = 0.02, 0.5  # 0.02 rad beyond knee_max, moving further in at 0.5 rad/s
+    assert _stop_torque(P.knee_max + p, dp, P.knee_min, P.knee_max, k, a) == pytest.approx(
+        -k * p * (1.0 + a * dp), rel=1e-12)
+    assert _stop_torque(P.knee_min - p, -dp, P.knee_min, P.knee_max, k, a) == pytest.approx(
+        k * p * (1.0 + a * dp), rel=1e-12)
+    # leaving the stop fast enough, the damping would pull: the stop only pushes
+    assert _stop_torque(P.knee_max + p, -2.0 / a, P.knee_min, P.knee_max, k, a) == 0.0
+    assert _stop_torque(0.5 * (P.knee_min + P.knee_max), 5.0, P.knee_min, P.knee_max, k, a) == 0.0
+
+
+@pytest.mark.parametrize("rate", [0.5, 5.0, 50.0])
+def test_joint_stop_torque_is_continuous_at_entry(rate):
+    """Regression: k p + d dq jumped by d dq (0.5 N m at 5 rad/s) the moment a joint entered
+    its stop; the torque must vanish with the penetration whatever the entry speed."""
+    k, a = P.limit_stiffness, P.limit_dissipation
+    for p in (1e-6, 1e-9):
+        hi = _stop_torque(P.hip_max + p, rate, P.hip_min, P.hip_max, k, a)
+        lo = _stop_torque(P.hip_min - p, -rate, P.hip_min, P.hip_max, k, a)
+        assert abs(hi) <= 2.0 * k * p * (1.0 + a * rate)
+        assert abs(lo) <= 2.0 * k * p * (1.0 + a * rate)
+
+
+def _air_run(internal_step: float, pwm: np.ndarray) -> np.ndarray:
+    plant = started(backend="compiled", internal_step=internal_step, hip_height=0.60,
+                    start_q_knee_l=0.3, start_q_knee_r=0.3)
+    out = drive(plant, pwm, ANGLES)
+    return np.column_stack([out[a] for a in ANGLES])
+
+
+def test_error_in_the_air_falls_faster_than_first_order_in_the_step():
+    """Against a common reference at 0.02 ms, halving the RK44 step from 1 ms to 0.5 ms over 3 s
+    of babbling in the air must cut the largest joint-angle error by more than 2^1.5 (it was
+    2^1.1 with the Kelvin-Voigt stop, 2^2.2 with the Hunt-Crossley one)."""
+    pwm = random_pwm(np.random.default_rng(1), 3.0, hold=0.77)
+    reference = _air_run(0.00002, pwm)
+    limits = np.array([[P.hip_min, P.hip_max], [P.knee_min, P.knee_max]] * 2)
+    beyond = (reference < limits[:, 0]) | (reference > limits[:, 1])
+    assert beyond.any(axis=0).sum() >= 2  # the babbling really drives joints into their stops
+    e1 = np.abs(_air_run(0.001, pwm) - reference).max()
+    e05 = np.abs(_air_run(0.0005, pwm) - reference).max()
+    print(f"air error vs 0.02 ms: {e1:.2e} rad at 1 ms, {e05:.2e} rad at 0.5 ms, "
+          f"order {np.log2(e1 / e05):.2f}")
+    assert e05 < 2.0 ** -1.5 * e1
+    assert e05 < 1e-4  # was 3e-4 against step/10 with the Kelvin-Voigt stop
