@@ -1,13 +1,16 @@
 """Real-time factor and accuracy of the biped plant under random PWM (issue #3, item 7).
 
-Three measurements, all through the unit interface at a 5 ms communication step, one process:
-1. convergence check behind the internal step: for each candidate RK44 step h, the largest
-   joint-angle error over ``--accuracy-duration`` s (default 3) against the same model at h/10,
-   in the air (hip at 0.60 m) and in ground contact (``--hip-height``); the step used is the
-   parameter file's ``simulation.internal_step`` (chosen with this table and the energy test);
-2. RTF (simulated s / wall s) of ``--duration`` s (default 120) with that step and the
+Four measurements, all through the unit interface at a 5 ms communication step, one process:
+1. accuracy at the parameter file's ``simulation.internal_step`` h (chosen by the energy test,
+   tests/models/test_biped_physics.py): the largest joint-angle error over
+   ``--accuracy-duration`` s (default 3) against the same model at h/10, for ``--seeds`` random
+   PWM schedules (default 3) in each ground condition: in the air (hip at 0.60 m), Condition 2
+   (0.40 m) and Condition 3 (0.39 m). ``max_joint_error_rad`` is the worst case of them all;
+2. convergence table behind the step: the same error for each candidate step, first seed, in
+   the air and at ``--hip-height``;
+3. RTF (simulated s / wall s) of ``--duration`` s (default 120) with that step and the
    compiled backend (``backend="compiled"``): the JSON key ``rtf`` is this one;
-3. the default Exudyn backend (same model; tests/models/test_biped_compiled.py) over
+4. the default Exudyn backend (same model; tests/models/test_biped_compiled.py) over
    ``--peer-duration`` s, side by side (``rtf_exudyn``), and the ratio.
 Both RTFs are also given against process CPU time (``*_cpu``): on a shared, loaded machine the
 wall-clock figure mostly measures the load.
@@ -15,7 +18,7 @@ wall-clock figure mostly measures the load.
 Random PWM: every motor holds a uniform random value in 0..255 for 0.77 s (naive babbling at
 1.3 Hz), seeded. Hip at ``--hip-height`` (default 0.40 m: Condition 2, feet reach the ground).
 
-    python benchmarks/plant_rtf.py [--json] [--duration 120] [--peer-duration 10]
+    python benchmarks/plant_rtf.py [--json] [--duration 120] [--peer-duration 10] [--seeds 3]
 """
 
 from __future__ import annotations
@@ -38,6 +41,7 @@ from models.biped import MOTORS, BipedPlant  # noqa: E402
 STEP = 0.005
 CANDIDATES = (0.002, 0.001, 0.0005, 0.00025)
 AIR = 0.60
+CONDITIONS = (("air", AIR), ("C2", 0.40), ("C3", 0.39))  # ground conditions of the paper
 TOLERANCE = 0.01
 ANGLES = ("q_hip_l", "q_knee_l", "q_hip_r", "q_knee_r")
 
@@ -88,6 +92,17 @@ def convergence(seconds: float, seed: int, hip_height: float) -> list[dict]:
              "contact_error_rad": joint_error(pwm, h, hip_height)} for h in CANDIDATES]
 
 
+def accuracy(seconds: float, seeds: list[int], h: float) -> list[dict]:
+    """Largest joint-angle error of step h against h/10 per seed and ground condition."""
+    cases = []
+    for seed in seeds:
+        pwm = random_pwm(seconds, seed)
+        for name, hip in CONDITIONS:
+            cases.append({"seed": seed, "condition": name, "hip_height_m": hip,
+                          "error_rad": joint_error(pwm, h, hip)})
+    return cases
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="print one JSON object last")
@@ -96,13 +111,18 @@ def main() -> None:
     parser.add_argument("--accuracy-duration", type=float, default=3.0)
     parser.add_argument("--hip-height", type=float, default=0.40)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seeds", type=int, default=3,
+                        help="PWM schedules of the accuracy table: seed + 1 .. seed + SEEDS")
     args = parser.parse_args()
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})  # one core
 
     table = convergence(args.accuracy_duration, args.seed, args.hip_height)
     h = BipedPlant().get("internal_step")
-    chosen = next(r for r in table if r["internal_step_s"] == h)
+    chosen = next((r for r in table if r["internal_step_s"] == h), None)
+    seeds = [args.seed + 1 + i for i in range(args.seeds)]
+    cases = accuracy(args.accuracy_duration, seeds, h)
+    worst = max(cases, key=lambda c: c["error_rad"])
 
     cpu: list[float] = []
     run(random_pwm(1.0, args.seed), "compiled", h, args.hip_height, "warm-up")
@@ -117,12 +137,21 @@ def main() -> None:
     peer_rtf, peer_rtf_cpu = args.peer_duration / peer_wall, args.peer_duration / cpu[-1]
 
     print(f"largest joint-angle error over {args.accuracy_duration:g} s against step/10 "
-          f"(tolerance {TOLERANCE} rad)")
+          f"(tolerance {TOLERANCE} rad), seed {args.seed + 1}")
     print(f"{'internal step':>14} {'in the air':>12} {'in contact':>12}")
     for r in table:
         mark = "  <- parameter file" if r is chosen else ""
         print(f"{r['internal_step_s'] * 1e3:11.2f} ms {r['air_error_rad']:8.2e} rad "
               f"{r['contact_error_rad']:8.2e} rad{mark}")
+    print(f"accuracy at h = {h * 1e3:g} ms: largest joint-angle error over "
+          f"{args.accuracy_duration:g} s against h/10 (rad)")
+    print(f"{'seed':>5}" + "".join(f" {f'{n} {hip:.2f} m':>12}" for n, hip in CONDITIONS))
+    for seed in seeds:
+        row = [c["error_rad"] for c in cases if c["seed"] == seed]
+        print(f"{seed:>5}" + "".join(f" {e:12.2e}" for e in row))
+    verdict = "within" if worst["error_rad"] <= TOLERANCE else "ABOVE"
+    print(f"worst: {worst['error_rad']:.2e} rad (seed {worst['seed']}, {worst['condition']}), "
+          f"{verdict} the {TOLERANCE} rad tolerance")
     print(f"backends side by side (RK44, h = {h * 1e3:g} ms, hip at {args.hip_height} m, "
           f"5 ms communication step; 'rtf' in the JSON is the compiled backend's)")
     print(f"{'backend':>10} {'simulated':>10} {'wall':>9} {'RTF wall':>9} {'RTF CPU':>8}")
@@ -139,8 +168,11 @@ def main() -> None:
         "rtf_exudyn": peer_rtf,
         "rtf_exudyn_cpu": peer_rtf_cpu,
         "internal_step_s": h,
-        "max_joint_error_rad": chosen["contact_error_rad"],
-        "max_joint_error_air_rad": chosen["air_error_rad"],
+        "max_joint_error_rad": worst["error_rad"],
+        "max_joint_error_air_rad": max(c["error_rad"] for c in cases if c["condition"] == "air"),
+        "max_joint_error_case": worst,
+        "accuracy_tolerance_rad": TOLERANCE,
+        "accuracy_cases": cases,
         "solver": "RK44 fixed step",
         "backend": "compiled",
         "exudyn_rtf": peer_rtf,
