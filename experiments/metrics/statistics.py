@@ -15,7 +15,6 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from scipy import stats
 
 from cosim.errors import MetricInputError
 from experiments.metrics._checks import finite_series
@@ -43,8 +42,17 @@ class TestResult:
     n_b: int
 
 
+def _scipy_stats():  # noqa: ANN202 - a module
+    """scipy.stats, imported on first use: the import costs about 2 s in every worker process,
+    and the metrics of a trial do not need it (only the batch summary does)."""
+    from scipy import stats
+
+    return stats
+
+
 def wilson_interval(successes: int, trials: int, confidence: float = 0.95) -> Interval:
     """Wilson score interval for a success rate ``successes / trials``."""
+    stats = _scipy_stats()
     _check_confidence(confidence)
     if trials <= 0 or not 0 <= successes <= trials or int(successes) != successes:
         raise MetricInputError(
@@ -74,6 +82,7 @@ def mean_interval(
     speed is >= 0), where a t interval of few values would reach past it. One value gives the
     mean with NaN bounds (no spread to estimate).
     """
+    stats = _scipy_stats()
     _check_confidence(confidence)
     x = finite_series("values", values, min_length=1)
     mean = float(x.mean())
@@ -103,6 +112,7 @@ def compare_samples(
     test: Literal["welch", "student", "paired", "mannwhitney"] = "welch",
 ) -> TestResult:
     """Two-sided test that samples ``a`` and ``b`` (e.g. alphas of two conditions) differ."""
+    stats = _scipy_stats()
     x = finite_series("sample a", a, min_length=2)
     y = finite_series("sample b", b, min_length=2)
     if test in ("welch", "student"):

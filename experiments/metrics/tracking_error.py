@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from cosim.errors import MetricInputError
 from experiments.metrics._checks import finite_points
@@ -45,17 +46,30 @@ def path_deviation_rms(foot_obtained: object, desired_path: object) -> float:
     """RMS distance (m) from each obtained foot sample to the nearest point of the closed path."""
     points = finite_points("foot_obtained", foot_obtained)
     path = check_closed_path("desired path", desired_path)
-    a = path
-    b = np.roll(path, -1, axis=0)
-    ab = b - a
+    ab = np.roll(path, -1, axis=0) - path
     length2 = np.maximum(np.sum(ab**2, axis=1), 1e-300)
-    nearest = np.empty(len(points))
-    for start in range(0, len(points), 2048):
-        p = points[start : start + 2048, None, :]
-        t = np.clip(np.sum((p - a) * ab, axis=2) / length2, 0.0, 1.0)
-        d2 = np.sum((a + t[..., None] * ab - p) ** 2, axis=2)
-        nearest[start : start + 2048] = d2.min(axis=1)
-    return float(np.sqrt(nearest.mean()))
+    return float(np.sqrt(_nearest_squared(points, path, ab, length2).mean()))
+
+
+@njit(cache=True, error_model="numpy")
+def _nearest_squared(points: np.ndarray, a: np.ndarray, ab: np.ndarray,
+                     length2: np.ndarray) -> np.ndarray:
+    """Squared distance (m^2) of each point to the nearest of the segments a -> a + ab; compiled:
+    in numpy the (points x segments) temporaries made this a third of a trial's run time."""
+    out = np.empty(points.shape[0])
+    for i in range(points.shape[0]):
+        px, pz = points[i, 0], points[i, 1]
+        best = np.inf
+        for j in range(a.shape[0]):
+            t = ((px - a[j, 0]) * ab[j, 0] + (pz - a[j, 1]) * ab[j, 1]) / length2[j]
+            t = min(max(t, 0.0), 1.0)
+            dx = a[j, 0] + t * ab[j, 0] - px
+            dz = a[j, 1] + t * ab[j, 1] - pz
+            d2 = dx * dx + dz * dz
+            if d2 < best:
+                best = d2
+        out[i] = best
+    return out
 
 
 def _same_length(a: np.ndarray, b: np.ndarray, name_b: str, name_a: str) -> None:
