@@ -7,6 +7,13 @@ a generic ODE2 node with the six gearhead-output angles ``theta_l1 .. theta_r3``
 applied force through the compiled force law (``models/biped_forces.py``). Integration: explicit
 RK44 with a fixed internal step, stepped in communication-sized chunks with ``SolveSteps``.
 
+Exudyn calls the force function from C++ four times per RK44 step; that callback is a thin
+trampoline into one compiled stage function (``models/exudyn_callback.py``), and the bookkeeping
+of each communication step is kept to a few calls (``callback="entry"``, the default). The
+previous route (``callback="dispatch"``: numba's dispatcher, a PreStep function marking each
+step) stays as the peer that tests and ``benchmarks/exudyn_stage_cost.py`` compare against; both
+give bit-identical results.
+
 Internal frame: Exudyn X = world x (forward), Exudyn Y = world z (up), joints rotate about Exudyn
 Z so that a positive hip angle swings the foot forward; the knee frame is turned by pi about Y so
 that a positive knee coordinate is flexion (shank absolute angle = q_hip - q_knee).
@@ -16,12 +23,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Literal
 
 import exudyn as exu
 import exudyn.itemInterface as eii
 import numpy as np
+from numpy.linalg import _umath_linalg
 
-from cosim.errors import StepError
+from cosim.errors import InputError, StepError
 from models.biped_forces import (
     C_ANCHOR,
     C_AUX,
@@ -39,8 +48,22 @@ from models.biped_forces import (
     update_anchors,
 )
 from models.biped_params import BipedParameters
+from models.exudyn_callback import (
+    STAGES_PER_STEP,
+    W_CALLS,
+    W_NEXT_STEP,
+    W_SIZE,
+    all_finite_call,
+    stage_call,
+    store_state_call,
+)
 
 _FLIP_Y = np.diag([-1.0, 1.0, -1.0])
+
+Callback = Literal["entry", "dispatch"]
+"""How Exudyn's force callback reaches the compiled force law: ``"entry"`` calls the compiled stage
+function's entry point and counts stages (default); ``"dispatch"`` is the previous route through
+numba's dispatcher with a PreStep function, kept as the reference peer (bit-identical)."""
 
 
 @dataclass
@@ -58,21 +81,29 @@ class PhysicsState:
 class BipedPhysics:
     """The Exudyn model; advance with :meth:`advance`, read through the named accessors."""
 
-    def __init__(self, params: BipedParameters, split: bool = False) -> None:
+    def __init__(self, params: BipedParameters, split: bool = False,
+                 callback: Callback = "entry") -> None:
+        if callback not in ("entry", "dispatch"):
+            raise InputError(f"callback must be 'entry' or 'dispatch', got {callback!r}",
+                             unit="physics", variable="callback")
         self.params = params
         self.split = split
+        self.callback = callback
         self._ctx = make_context(params, split)
         self._u = self._ctx[C_INPUTS:C_PARAMS]
         self._f = self._ctx[C_FORCES:C_AUX]
         self._aux = self._ctx[C_AUX:C_ANCHOR]
         self._anchors = self._ctx[C_ANCHOR:C_SIZE]
         self._state = np.zeros(2 * N_COORDINATES)
-        self._new_step = np.zeros(1)  # set by the PreStep function, read by the first stage
+        self._new_step = np.zeros(1)  # "dispatch": set by the PreStep function, read by stage 1
+        self._work = np.zeros(W_SIZE)  # "entry": stage state and stage counter
+        self._work[W_NEXT_STEP] = -1.0
         self._q = np.zeros(N_COORDINATES)
         self._qd = np.zeros(N_COORDINATES)
         self._acc = np.zeros(N_COORDINATES)
         self._signals = np.zeros(S_SIZE)
         self._steps: dict[float, int] = {}
+        self._chunk_steps = 0  # the step count last written into the settings ("entry")
         self._build()
         self.time = 0.0
 
@@ -92,20 +123,38 @@ class BipedPhysics:
             mbs.AddMarker(eii.MarkerKinematicTreeRigid(
                 objectNumber=tree, linkNumber=link, localPosition=[0.0, -p.shank_length, 0.0]))
             for link in (3, 5)]
-        mass = np.zeros((N_COORDINATES, N_COORDINATES))
-        if not self.split:
-            mass[6:, 6:] = np.eye(N_MOTORS) * p.reflected_inertia
-        else:
-            mass[6:, 6:] = np.eye(N_MOTORS)
         mbs.AddObject(eii.ObjectGenericODE2(
-            nodeNumbers=[self._tree_node, self._motor_node], massMatrix=mass,
+            nodeNumbers=[self._tree_node, self._motor_node], massMatrix=self._motor_mass(p),
             forceUserFunction=self._force_function()))
-        mbs.SetPreStepUserFunction(self._pre_step_function())
+        if self.callback == "dispatch":
+            mbs.SetPreStepUserFunction(self._pre_step_function())
         mbs.Assemble()
         self._mbs = mbs
         self._settings = self._solver_settings(p.internal_step)
         self._solver = exu.MainSolverExplicit()
         self._solver.InitializeSolver(mbs, self._settings)
+        # references into the solver and the system (pybind attribute reads cost ~0.2 us each)
+        self._it = self._solver.it
+        self._system_data = mbs.systemData
+        self._store_state = store_state_call()
+        self._all_finite = all_finite_call()
+
+    def _motor_mass(self, p: BipedParameters) -> np.ndarray | exu.MatrixContainer:
+        """The generic object's mass matrix over both nodes: the reflected rotor inertias (unit
+        inertias in split mode, where the motors live outside the plant) on the motor diagonal.
+
+        ``"entry"`` stores the six entries as sparse triplets: Exudyn then adds 6 entries into
+        the system mass matrix per stage instead of a dense 12 x 12 block that is mostly zeros
+        (adding zeros changes no bit; ~0.2 us per stage)."""
+        inertia = 1.0 if self.split else p.reflected_inertia
+        if self.callback == "dispatch":
+            mass = np.zeros((N_COORDINATES, N_COORDINATES))
+            mass[6:, 6:] = np.eye(N_MOTORS) * inertia
+            return mass
+        sparse = exu.MatrixContainer()
+        sparse.SetWithSparseMatrix([[6 + m, 6 + m, inertia] for m in range(N_MOTORS)],
+                                   N_COORDINATES, N_COORDINATES, useDenseMatrix=False)
+        return sparse
 
     def _tree(self, p: BipedParameters) -> eii.ObjectKinematicTree:
         jt = exu.JointType
@@ -132,10 +181,23 @@ class BipedPhysics:
         )
 
     def _force_function(self):
-        state, ctx, f, new_step = self._state, self._ctx, self._f, self._new_step
+        """Exudyn's force callback; it returns the context's force slice (a view, not a copy)."""
+        ctx, f = self._ctx, self._f
+        if self.callback == "dispatch":
+            state, new_step = self._state, self._new_step
+
+            def force(mbs, t, item, q, q_t):  # noqa: ARG001 - Exudyn's signature
+                evaluate_stage(tuple(q), tuple(q_t), state, ctx, new_step)
+                return f
+
+            return force
+        # Exudyn passes q and q_t as lists: tuples of 12 floats unbox fastest of the argument
+        # types tried (arrays from lists or struct.pack_into cost as much or more), and the
+        # entry point skips typing them (benchmarks/exudyn_stage_cost.py)
+        stage, work = stage_call(), self._work
 
         def force(mbs, t, item, q, q_t):  # noqa: ARG001 - Exudyn's signature
-            evaluate_stage(tuple(q), tuple(q_t), state, ctx, new_step)
+            stage(tuple(q), tuple(q_t), work, ctx)
             return f
 
         return force
@@ -198,6 +260,44 @@ class BipedPhysics:
         step, or not a whole multiple of it, would overshoot ``endTime``. So the step is set
         here, and the reached time is checked.
         """
+        if self.callback == "dispatch":
+            self._advance_dispatch(step)
+            return
+        n = self.steps_for(step)
+        h = step / n
+        it, work = self._it, self._work
+        end = self.time + step
+        it.startTime = self.time
+        it.endTime = end
+        it.currentTime = self.time
+        # a pybind write costs ~1 us, a read ~0.2 us: write only what differs
+        if it.numberOfSteps != n:
+            it.numberOfSteps = n
+        if it.maxStepSize != h:
+            it.maxStepSize = h
+        if it.currentStepSize != h:
+            it.currentStepSize = h
+        if self._chunk_steps != n:
+            self._settings.timeIntegration.numberOfSteps = n
+            self._chunk_steps = n
+        work[W_CALLS] = 0.0
+        work[W_NEXT_STEP] = 0.0
+        self._solver.SolveSteps(self._mbs, self._settings)
+        if abs(it.currentTime - end) > 1e-9 * max(1.0, abs(end)):
+            raise StepError(f"Exudyn stopped at t = {it.currentTime!r} s instead of {end!r} s",
+                            unit="physics", time=self.time)
+        calls = work[W_CALLS]
+        if calls != STAGES_PER_STEP * n:
+            raise StepError(f"Exudyn evaluated the forces {calls:g} times in {n} RK44 steps, not "
+                            f"{STAGES_PER_STEP} per step: the friction anchors would move at the "
+                            "wrong stages", unit="physics", time=self.time)
+        self.time += step
+        if not self._read_state():
+            raise StepError("the multibody state became non-finite", unit="physics", time=self.time)
+        self._refresh_aux()
+
+    def _advance_dispatch(self, step: float) -> None:
+        """:meth:`advance` as it was before the ``"entry"`` callback (the reference peer)."""
         n = self.steps_for(step)
         h = step / n
         it = self._solver.it
@@ -214,25 +314,42 @@ class BipedPhysics:
             raise StepError(f"Exudyn stopped at t = {it.currentTime!r} s instead of {end!r} s",
                             unit="physics", time=self.time)
         self.time += step
-        self._read_state()
+        data = self._mbs.systemData
+        self._q[:] = data.GetODE2Coordinates()
+        self._qd[:] = data.GetODE2Coordinates_t()
         if not np.all(np.isfinite(self._qd)):
             raise StepError("the multibody state became non-finite", unit="physics", time=self.time)
         self._refresh_aux()
 
-    def _read_state(self) -> None:
-        """Copy Exudyn's coordinates and velocities into the arrays the accessors return."""
-        data = self._mbs.systemData
-        self._q[:] = data.GetODE2Coordinates()
-        self._qd[:] = data.GetODE2Coordinates_t()
+    def _read_state(self) -> bool:
+        """Copy Exudyn's coordinates and velocities into the arrays the accessors return; False
+        if a velocity is not finite."""
+        data = self._system_data
+        return self._store_state(tuple(data.GetODE2Coordinates()),
+                                 tuple(data.GetODE2Coordinates_t()), self._q, self._qd)
 
     def _refresh_aux(self) -> None:
         """Forces, diagnostics and accelerations at the current state, from Exudyn's own mass
-        matrix and right-hand side (its force call fills the diagnostics; anchors stay put)."""
+        matrix and right-hand side (its force call fills the diagnostics; anchors stay put).
+
+        ``np.linalg.solve`` is its LAPACK gufunc inside an ``errstate`` block that turns a
+        singular matrix into LinAlgError; the block costs 7 of its 11 us. The gufunc is called
+        directly (same routine, same bits); a singular matrix gives non-finite accelerations,
+        which raise here."""
         solver, mbs = self._solver, self._mbs
         self._new_step[0] = 0.0
+        self._work[W_NEXT_STEP] = -1.0
         solver.ComputeMassMatrix(mbs)
         solver.ComputeODE2RHS(mbs)
-        self._acc[:] = np.linalg.solve(solver.GetSystemMassMatrix(), solver.GetSystemResidual())
+        if self.callback == "dispatch":
+            self._acc[:] = np.linalg.solve(solver.GetSystemMassMatrix(),
+                                           solver.GetSystemResidual())
+            return
+        _umath_linalg.solve1(solver.GetSystemMassMatrix(), solver.GetSystemResidual(),
+                             signature="dd->d", out=self._acc)
+        if not self._all_finite(self._acc):
+            raise StepError("the mass matrix is singular (non-finite accelerations)",
+                            unit="physics", time=self.time)
 
     # -- state ------------------------------------------------------------------------------
     def get_state(self) -> PhysicsState:
