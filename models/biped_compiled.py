@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 from numba import njit
 
@@ -22,12 +23,17 @@ from models.biped_forces import (
     C_SPLIT,
     N_COORDINATES,
     evaluate_with,
+    kernel_cache_dir,
     leg_trig,
     leg_trig_of,
     update_anchors_with,
 )
 from models.biped_params import BipedParameters
 from models.biped_physics import BipedPhysics, PhysicsState
+
+# inlines the force law: cached by the hash of both files (see kernel_cache_dir)
+_CACHE_DIR_OUTSIDE = numba.config.CACHE_DIR
+numba.config.CACHE_DIR = kernel_cache_dir(__file__)
 
 # packed inertial parameters
 (D_MS, D_MH, D_M1, D_C1, D_I1, D_M2, D_C2, D_I2, D_L1, D_G, D_JM, D_SIZE) = range(12)
@@ -179,6 +185,9 @@ def rk44(y: np.ndarray, ctx: np.ndarray, d: np.ndarray, h: float, n: int,
         if not math.isfinite(y[i]):
             return False
     return True
+
+
+numba.config.CACHE_DIR = _CACHE_DIR_OUTSIDE
 
 
 class BipedCompiled(BipedPhysics):

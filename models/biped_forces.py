@@ -3,18 +3,45 @@
 One function evaluates every applied generalised force of the 12 plant coordinates
 ``[x, z, q_hip_l, q_knee_l, q_hip_r, q_knee_r, theta_l1, theta_l2, theta_l3, theta_r1, ...]``
 (the equations are written out in ``models/biped.py``). It is compiled (numba, ``cache=True`` so
-the JIT cost is paid once per machine, not per process) because Exudyn calls it four times per
+the JIT cost is paid once per machine, not per process, in a cache directory keyed by the source:
+:func:`kernel_cache_dir`) because Exudyn calls it four times per
 RK44 step: in Python floats it was 77 % of the prototype's run time (EXUDYN_NOTES.md).
 """
 
 from __future__ import annotations
 
+import hashlib
 import math
+import os
+from pathlib import Path
 
+import numba
 import numpy as np
 from numba import njit
 
 from models.biped_params import BipedParameters
+
+
+def kernel_cache_dir(*callers: str | Path) -> str:
+    """numba cache directory of the plant kernels, named by a hash of this module's source and
+    of ``callers``: the files of compiled functions that inline this module's functions.
+
+    numba stamps a cached function with its own file only (mtime and size), so a kernel of
+    biped_compiled.py that inlines a function of this module kept running the old code after
+    this module was edited, until the cache files were deleted by hand. Keyed by the hash, an
+    edit selects a fresh directory. The base is ``NUMBA_CACHE_DIR`` if set, else
+    ``models/__pycache__``. A module sets it as ``numba.config.CACHE_DIR`` only while it defines
+    its functions (numba picks a function's cache location when it is decorated) and restores
+    it after, as this module and biped_compiled.py do."""
+    digest = hashlib.sha256()
+    for path in (__file__, *callers):
+        digest.update(Path(path).read_bytes())
+    base = numba.config.CACHE_DIR or os.path.join(os.path.dirname(__file__), "__pycache__")
+    return os.path.join(base, f"plant-kernels-{digest.hexdigest()[:16]}")
+
+
+_CACHE_DIR_OUTSIDE = numba.config.CACHE_DIR
+numba.config.CACHE_DIR = kernel_cache_dir()
 
 N_COORDINATES = 12
 N_MOTORS = 6
@@ -311,3 +338,6 @@ def condition_inputs(u: np.ndarray, high: float, scale: float) -> None:
         elif x > high:
             x = high
         u[i] = x * scale
+
+
+numba.config.CACHE_DIR = _CACHE_DIR_OUTSIDE

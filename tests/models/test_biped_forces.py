@@ -3,16 +3,24 @@
 A fixed-step RK44 keeps its order only where the right-hand side is continuous in the state: a
 force that jumps when a joint enters its stop costs O(h) once per entry, and the babbling enters
 the stops many times a second. These tests pin down the Hunt-Crossley joint stop (torque
-continuous at entry) and that the error in the air then falls faster than first order in h.
+continuous at entry) and that the error in the air then falls faster than first order in h,
+and that the compiled backend never runs a stale cached copy of the force law.
 """
 
 from __future__ import annotations
 
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numba
 import numpy as np
 import pytest
 
 from models import PAPER_BIPED, load_biped_parameters
-from models.biped_forces import _stop_torque
+from models.biped_forces import _stop_torque, kernel_cache_dir
 from tests.models.plant_runs import drive, random_pwm, started
 
 P = load_biped_parameters(PAPER_BIPED)
@@ -65,3 +73,56 @@ def test_error_in_the_air_falls_faster_than_first_order_in_the_step():
           f"order {np.log2(e1 / e05):.2f}")
     assert e05 < 2.0 ** -1.5 * e1
     assert e05 < 1e-4  # was 3e-4 against step/10 with the Kelvin-Voigt stop
+
+
+_PROBE = """
+import numpy as np
+from models import PAPER_BIPED, load_biped_parameters
+from models.biped_compiled import accelerations, pack_inertia
+from models.biped_forces import C_FORCES, make_context
+p = load_biped_parameters(PAPER_BIPED)
+y = np.zeros(24)
+y[3] = p.knee_max + 0.02  # left knee 0.02 rad into its stop, at rest
+ctx = make_context(p, split=True)  # split: tendon tensions are inputs, here zero
+accelerations(y, ctx, pack_inertia(p, True), np.zeros(12))
+print(repr(float(ctx[C_FORCES + 3])))
+"""
+
+
+def _probe(tree: Path) -> float:
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    out = subprocess.run([sys.executable, "-c", _PROBE], cwd=tree, env=env, check=True,
+                         capture_output=True, text=True, timeout=600)
+    return float(out.stdout.strip().splitlines()[-1])
+
+
+def test_compiled_kernel_follows_an_edit_of_the_force_law_despite_numba_cache(tmp_path):
+    """Regression: numba's cache stamps a function with its own file only, so the compiled
+    backend (biped_compiled.py, which inlines biped_forces.py) kept running the old force law
+    after biped_forces.py was edited, until its cache files were deleted by hand. In a copy of
+    the package: compile and cache, edit the stop law, run again."""
+    root = Path(__file__).resolve().parents[2]
+    for package in ("cosim", "models"):
+        shutil.copytree(root / package, tmp_path / package,
+                        ignore=shutil.ignore_patterns("__pycache__"))
+    before = _probe(tmp_path)
+    assert before == pytest.approx(-P.limit_stiffness * 0.02, rel=1e-6)
+    assert _probe(tmp_path) == before  # second run loads the cache
+    forces = tmp_path / "models" / "biped_forces.py"
+    text = forces.read_text()
+    assert text.count("return -_hunt_crossley(q - hi, dq, k, a)") == 1
+    forces.write_text(text.replace("return -_hunt_crossley(q - hi, dq, k, a)",
+                                   "return -2.0 * _hunt_crossley(q - hi, dq, k, a)"))
+    assert _probe(tmp_path) == pytest.approx(2.0 * before, rel=1e-12)
+
+
+def test_kernel_cache_dir_changes_with_every_source_and_is_not_left_set(tmp_path):
+    caller = tmp_path / "caller.py"
+    caller.write_text("x = 1\n")
+    first = kernel_cache_dir(caller)
+    caller.write_text("x = 2\n")
+    assert kernel_cache_dir(caller) != first
+    caller.write_text("x = 1\n")
+    assert kernel_cache_dir(caller) == first
+    assert kernel_cache_dir(caller) != kernel_cache_dir()
+    assert "plant-kernels-" not in (numba.config.CACHE_DIR or "")  # restored after the imports
