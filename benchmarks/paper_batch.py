@@ -8,6 +8,11 @@ on the last line: ``wall_s_1_worker``, ``wall_s_2_workers``, ``speedup``, ``peak
 plus ``trials``, ``metrics_identical``, ``sim_steps``, ``steps_per_s_per_worker``, the mean
 seconds per trial phase, and the load average (the machine may be shared: read the ratio).
 Targets (issue #5): <= 60 s on 2 workers, speed-up >= 1.7, peak worker RSS <= 1.5 GiB.
+
+Before either timed run, an untimed one-trial batch of the same config (5 s of babbling, 1 s per
+condition) compiles and caches the numba kernels and warms the file cache, so that neither timed
+run pays for first-time compilation (on a fresh checkout it would all land on the 1-worker run
+and flatter the speed-up).
 """
 
 from __future__ import annotations
@@ -78,6 +83,14 @@ def timed_run(cfg: ExperimentConfig, workers: int, out: Path) -> tuple[dict[str,
             "steps": steps, "phases": mean_phase}, rss.peak
 
 
+def warm_up(cfg: ExperimentConfig, config: Path, overrides: dict[str, Any], out: Path) -> float:
+    """Run one short trial of the config untimed (compiles the kernels); its wall time (s)."""
+    small = {**overrides, "seeds": [cfg.seeds[0]], "babbling.types": [cfg.babbling.types[0]],
+             "babbling.duration_s": 5.0, "conditions.*.time_limit_s": 1.0}
+    return run_batch(load_config(config, overrides=small), workers=1, out=out,
+                     show_progress=False).wall_s
+
+
 def parse_overrides(items: list[str]) -> dict[str, Any]:
     """``KEY=VALUE`` pairs with TOML values (``babbling.duration_s=4``)."""
     out = {}
@@ -94,8 +107,10 @@ def main() -> None:
                     help="config override with a TOML value, e.g. babbling.duration_s=4")
     ap.add_argument("--json", action="store_true", help="print one JSON object on the last line")
     args = ap.parse_args()
-    cfg = load_config(args.config, overrides=parse_overrides(args.set))
+    overrides = parse_overrides(args.set)
+    cfg = load_config(args.config, overrides=overrides)
     with tempfile.TemporaryDirectory(prefix="paper_batch_") as tmp:
+        warm_s = warm_up(cfg, args.config, overrides, Path(tmp) / "warm-up")
         one, rss1 = timed_run(cfg, 1, Path(tmp) / "w1")
         two, rss2 = timed_run(cfg, 2, Path(tmp) / "w2")
     result = {
@@ -109,6 +124,7 @@ def main() -> None:
         "steps_per_s_per_worker": round(one["steps"] / one["wall_s"], 1),
         "mean_trial_phase_s_1_worker": one["phases"],
         "mean_trial_cpu_s": one["phases"].get("cpu_total"),
+        "warm_up_s": round(warm_s, 2),
         "load_average_1min_at_end": round(os.getloadavg()[0], 2),
         "targets": {"wall_s_2_workers": 60.0, "speedup": 1.7, "peak_worker_rss_mb": 1536.0},
     }

@@ -130,6 +130,18 @@ def run_trial(
     return TrialResult(spec.trial_id, metrics, series, clock.durations)
 
 
+def preload() -> None:
+    """Import what a trial needs (torch, Exudyn, the compiled kernels: ~3-5 s) ahead of the first
+    trial, so that a fresh worker process does it while the batch is still being prepared."""
+    import controllers.babbling  # noqa: F401
+    import controllers.inverse_map_training  # noqa: F401
+    import controllers.tracking  # noqa: F401
+    import experiments.metrics  # noqa: F401
+    import models.biped  # noqa: F401
+
+    _limit_threads()
+
+
 # -- stages -------------------------------------------------------------------------------------
 def make_plant(cfg: ExperimentConfig, params: ParameterSet) -> Any:
     from models.biped import BipedPlant

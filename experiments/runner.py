@@ -40,7 +40,7 @@ from tqdm import tqdm
 
 from experiments.config import ExperimentConfig
 from experiments.grid import TrialSpec, expand
-from experiments.protocol import TrialResult, design, run_trial
+from experiments.protocol import TrialResult, design, preload, run_trial
 from experiments.store import ResultStore
 
 PACKAGES = ("tendon-cosim", "numpy", "scipy", "torch", "exudyn", "casadi", "fmpy", "pydantic")
@@ -108,9 +108,8 @@ def run_batch(
             todo = [s for s in specs if status[s.trial_id] == "pending"]
             n_workers = cfg.workers if workers is None else workers
             backend = _backend(n_workers, dask_address)
-            trajectories = _design_once(todo)
-            tasks = [(s, trajectories[_trajectory_key(s)]) for s in todo]
-            _drive(store, backend(tasks), len(specs), len(specs) - len(todo), show_progress)
+            events = backend(todo, Designs(todo))
+            _drive(store, events, len(specs), len(specs) - len(todo), show_progress)
             counts = store.counts()
     finally:
         store.close()
@@ -136,14 +135,26 @@ def _trajectory_key(spec: TrialSpec) -> str:
     return f"{cfg.parameter_path()}|{cfg.control_step_s}|{sorted(cfg.trajectory.items())}"
 
 
-def _design_once(specs: list[TrialSpec]) -> dict[str, Any]:
-    """Design each distinct trajectory once, before any trial (an infeasible one stops here)."""
-    out: dict[str, Any] = {}
-    for s in specs:
-        key = _trajectory_key(s)
-        if key not in out:
-            out[key] = design(s.config)
-    return out
+class Designs:
+    """The designed trajectory of each trial, each distinct one designed once.
+
+    All are designed at the first request, before any trial is handed out (an infeasible one
+    stops the batch there), and after the backend has started its workers, so that their start
+    (imports, ~3-5 s) overlaps the design.
+    """
+
+    def __init__(self, specs: list[TrialSpec]) -> None:
+        self._specs = specs
+        self._done: dict[str, Any] | None = None
+
+    def __call__(self, spec: TrialSpec) -> Any:
+        if self._done is None:
+            self._done = {}
+            for s in self._specs:
+                key = _trajectory_key(s)
+                if key not in self._done:
+                    self._done[key] = design(s.config)
+        return self._done[_trajectory_key(spec)]
 
 
 def _drive(
@@ -197,14 +208,17 @@ def _short(trial_id: str) -> str:
     return trial_id.rsplit("_", 1)[0]
 
 
+TrajectoryOf = Callable[[TrialSpec], Any]
+
+
 def _backend(
     workers: int, dask_address: str | None
-) -> Callable[[list[tuple[TrialSpec, Any]]], Iterator[Event]]:
+) -> Callable[[list[TrialSpec], TrajectoryOf], Iterator[Event]]:
     if dask_address is not None:
-        return lambda tasks: run_on_dask(tasks, dask_address)
+        return lambda specs, trajectory_of: run_on_dask(specs, trajectory_of, dask_address)
     if workers == 0:
         return run_inline
-    return lambda tasks: run_on_processes(tasks, workers)
+    return lambda specs, trajectory_of: run_on_processes(specs, trajectory_of, workers)
 
 
 # -- a trial, wherever it runs ------------------------------------------------------------------
@@ -232,9 +246,10 @@ def _events_of(spec: TrialSpec, outcome: tuple[str, Any], worker: str) -> Event:
     return Event("failed", spec.trial_id, worker, text=text, durations=durations)
 
 
-def run_inline(tasks: list[tuple[TrialSpec, Any]]) -> Iterator[Event]:
+def run_inline(specs: list[TrialSpec], trajectory_of: TrajectoryOf) -> Iterator[Event]:
     """Run trials one after another in this process."""
-    for spec, trajectory in tasks:
+    for spec in specs:
+        trajectory = trajectory_of(spec)
         yield Event("started", spec.trial_id, "inline")
         yield _events_of(spec, execute(spec, trajectory), "inline")
 
@@ -272,18 +287,20 @@ class _Worker:
         self.conn.close()
 
 
-def run_on_processes(tasks: list[tuple[TrialSpec, Any]], workers: int) -> Iterator[Event]:
+def run_on_processes(
+    specs: list[TrialSpec], trajectory_of: TrajectoryOf, workers: int
+) -> Iterator[Event]:
     """Run trials on ``workers`` spawned processes; a crashed worker fails only its trial."""
     ctx = mp.get_context("spawn")
-    queue = list(reversed(tasks))
-    pool = [_Worker(ctx, i + 1) for i in range(min(workers, len(tasks)))]
+    queue = list(reversed(specs))
+    pool = [_Worker(ctx, i + 1) for i in range(min(workers, len(specs)))]
     started = len(pool)
     try:
         while queue or any(w.task for w in pool):
             for w in pool:
                 if w.task is None and queue:
-                    spec, trajectory = queue.pop()
-                    w.give(spec, trajectory)
+                    spec = queue.pop()
+                    w.give(spec, trajectory_of(spec))
                     yield Event("started", spec.trial_id, w.name)
             busy = [w for w in pool if w.task is not None]
             ready = wait([w.conn for w in busy] + [w.process.sentinel for w in busy])
@@ -337,6 +354,7 @@ def worker_main(conn: Connection, parent_pid: int) -> None:
     _die_with_parent(parent_pid)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    preload()
     while True:
         try:
             task = conn.recv()
@@ -372,7 +390,9 @@ def dask_task(spec: TrialSpec, trajectory: Any) -> tuple[str, Any]:
     return execute(spec, trajectory)
 
 
-def run_on_dask(tasks: list[tuple[TrialSpec, Any]], address: str) -> Iterator[Event]:
+def run_on_dask(
+    specs: list[TrialSpec], trajectory_of: TrajectoryOf, address: str
+) -> Iterator[Event]:
     """Run trials as tasks on the Dask scheduler at ``address``; KilledWorker fails the trial.
 
     At most one task per worker thread is in flight, so that a trial which kills its worker
@@ -381,15 +401,15 @@ def run_on_dask(tasks: list[tuple[TrialSpec, Any]], address: str) -> Iterator[Ev
     from distributed import Client, as_completed
     from distributed.scheduler import KilledWorker
 
-    queue = list(reversed(tasks))
+    queue = list(reversed(specs))
     with Client(address, timeout="30s") as client:
         slots = max(1, sum(client.nthreads().values()))
         futures: dict[Any, TrialSpec] = {}
         running = as_completed()
 
         def submit() -> Event:
-            spec, trajectory = queue.pop()
-            fut = client.submit(dask_task, spec, trajectory, key=f"trial-{spec.trial_id}",
+            spec = queue.pop()
+            fut = client.submit(dask_task, spec, trajectory_of(spec), key=f"trial-{spec.trial_id}",
                                 pure=False, retries=0)
             futures[fut] = spec
             running.add(fut)
