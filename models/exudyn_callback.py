@@ -18,10 +18,23 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 from numba import njit, types
 
-from models.biped_forces import N_COORDINATES, evaluate_with, leg_trig, update_anchors_with
+from models.biped_forces import (
+    N_COORDINATES,
+    evaluate_with,
+    kernel_cache_dir,
+    leg_trig,
+    update_anchors_with,
+)
+
+# inlines the force law: cached by the hash of both files (see kernel_cache_dir); numba's own
+# stamp is this file's, so without this an edit of biped_forces.py would leave the Exudyn
+# backend on the old force law
+_CACHE_DIR_OUTSIDE = numba.config.CACHE_DIR
+numba.config.CACHE_DIR = kernel_cache_dir(__file__)
 
 STAGES_PER_STEP = 4
 """Force evaluations per RK44 step (Exudyn calls the force function once per stage)."""
@@ -75,6 +88,9 @@ def all_finite(a: np.ndarray) -> bool:
         if not math.isfinite(a[i]):
             return False
     return True
+
+
+numba.config.CACHE_DIR = _CACHE_DIR_OUTSIDE
 
 
 def entry_point(dispatcher):

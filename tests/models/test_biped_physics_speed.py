@@ -3,6 +3,12 @@ same bits in every signal, through contact, snapshots, split mode and odd step s
 
 from __future__ import annotations
 
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
 import exudyn as exu
 import numpy as np
 import pytest
@@ -77,3 +83,45 @@ def test_a_solver_with_another_stage_count_is_refused_not_silently_mistimed():
 def test_unknown_callback_route_is_refused():
     with pytest.raises(InputError, match="callback must be"):
         BipedPhysics(P, callback="symbolic")
+
+
+_PROBE = """
+import numpy as np
+from models import PAPER_BIPED, load_biped_parameters
+from models.biped_forces import C_FORCES, make_context
+from models.exudyn_callback import W_NEXT_STEP, W_SIZE, stage_call
+p = load_biped_parameters(PAPER_BIPED)
+q = [0.0] * 12
+q[3] = p.knee_max + 0.02  # left knee 0.02 rad into its stop, at rest
+ctx = make_context(p, split=True)  # split: tendon tensions are inputs, here zero
+work = np.zeros(W_SIZE)
+work[W_NEXT_STEP] = -1.0
+stage_call()(tuple(q), (0.0,) * 12, work, ctx)
+print(repr(float(ctx[C_FORCES + 3])))
+"""
+
+
+def _probe(tree: Path) -> float:
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    out = subprocess.run([sys.executable, "-c", _PROBE], cwd=tree, env=env, check=True,
+                         capture_output=True, text=True, timeout=600)
+    return float(out.stdout.strip().splitlines()[-1])
+
+
+def test_exudyn_stage_follows_an_edit_of_the_force_law_despite_numba_cache(tmp_path):
+    """The stage function (exudyn_callback.py) inlines biped_forces.py; numba stamps its cache
+    with the stage's own file, so without the hash-keyed cache directory an edit of the force
+    law would leave the Exudyn backend on the old one."""
+    root = Path(__file__).resolve().parents[2]
+    for package in ("cosim", "models"):
+        shutil.copytree(root / package, tmp_path / package,
+                        ignore=shutil.ignore_patterns("__pycache__"))
+    before = _probe(tmp_path)
+    assert before == pytest.approx(-P.limit_stiffness * 0.02, rel=1e-6)
+    assert _probe(tmp_path) == before  # second run loads the cache
+    forces = tmp_path / "models" / "biped_forces.py"
+    text = forces.read_text()
+    assert text.count("return -_hunt_crossley(q - hi, dq, k, a)") == 1
+    forces.write_text(text.replace("return -_hunt_crossley(q - hi, dq, k, a)",
+                                   "return -2.0 * _hunt_crossley(q - hi, dq, k, a)"))
+    assert _probe(tmp_path) == pytest.approx(2.0 * before, rel=1e-12)
