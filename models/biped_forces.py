@@ -30,14 +30,26 @@ def kernel_cache_dir(*callers: str | Path) -> str:
     biped_compiled.py that inlines a function of this module kept running the old code after
     this module was edited, until the cache files were deleted by hand. Keyed by the hash, an
     edit selects a fresh directory. The base is ``NUMBA_CACHE_DIR`` if set, else
-    ``models/__pycache__``. A module sets it as ``numba.config.CACHE_DIR`` only while it defines
-    its functions (numba picks a function's cache location when it is decorated) and restores
-    it after, as this module and biped_compiled.py do."""
+    ``models/__pycache__``, or ``~/.cache/tendon-cosim/numba`` where that is not writable. A
+    module sets it as ``numba.config.CACHE_DIR`` only while it defines its functions (numba
+    picks a function's cache location when it is decorated) and restores it after, as this
+    module, biped_compiled.py and exudyn_callback.py do."""
     digest = hashlib.sha256()
     for path in (__file__, *callers):
         digest.update(Path(path).read_bytes())
     base = numba.config.CACHE_DIR or os.path.join(os.path.dirname(__file__), "__pycache__")
+    if not _writable(base):  # e.g. a read-only site-packages: the user's cache instead
+        base = os.path.join(os.path.expanduser("~"), ".cache", "tendon-cosim", "numba")
     return os.path.join(base, f"plant-kernels-{digest.hexdigest()[:16]}")
+
+
+def _writable(directory: str) -> bool:
+    """Whether ``directory`` exists and is writable, or can be created."""
+    try:
+        os.makedirs(directory, exist_ok=True)
+    except OSError:
+        return False
+    return os.access(directory, os.W_OK)
 
 
 _CACHE_DIR_OUTSIDE = numba.config.CACHE_DIR
