@@ -278,8 +278,16 @@ class _Worker:
             self.conn.send((spec, trajectory))
 
     def stop(self) -> None:
+        self.ask_to_stop()
+        self.join()
+
+    def ask_to_stop(self) -> None:
+        """Tell the process to exit after its current message (it takes ~1 s to tear down)."""
         with contextlib.suppress(OSError):
             self.conn.send(None)
+
+    def join(self) -> None:
+        """Wait up to 5 s for the process to exit, then kill it; close the pipe."""
         self.process.join(timeout=5)
         if self.process.is_alive():
             self.process.kill()
@@ -315,8 +323,10 @@ def run_on_processes(
                         started += 1
                         pool[pool.index(w)] = _Worker(ctx, started)
     finally:
+        for w in pool:  # all at once: each takes ~1 s to exit, they need not queue for it
+            w.ask_to_stop()
         for w in pool:
-            w.stop()
+            w.join()
 
 
 def _receive(w: _Worker) -> Event | None:
@@ -350,11 +360,23 @@ def _death(code: int | None) -> str:
 
 
 def worker_main(conn: Connection, parent_pid: int) -> None:
-    """Body of a worker process: receive (spec, trajectory), run, send the outcome; None stops."""
+    """Body of a worker process: receive (spec, trajectory), run, send the outcome; None stops.
+
+    It ends with ``os._exit``: a worker holds nothing to flush but its standard streams, and the
+    interpreter's own teardown (torch, Exudyn, numba) took about a second per batch.
+    """
     _die_with_parent(parent_pid)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     preload()
+    _serve(conn)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(0)
+
+
+def _serve(conn: Connection) -> None:
+    """Run the trials the runner sends until it sends None or the pipe closes."""
     while True:
         try:
             task = conn.recv()
