@@ -7,6 +7,8 @@ identical metrics (determinism), which is checked and printed. ``--json`` prints
 on the last line: ``wall_s_1_worker``, ``wall_s_2_workers``, ``speedup``, ``peak_worker_rss_mb``,
 plus ``trials``, ``metrics_identical``, ``sim_steps``, ``steps_per_s_per_worker``, the mean
 seconds per trial phase, and the load average (the machine may be shared: read the ratio).
+With ``--repeats N`` the 1- and 2-worker runs alternate N times and the fastest of each is
+reported (all wall times are listed too); every run must give the same metrics.
 Targets (issue #5): <= 60 s on 2 workers, speed-up >= 1.7, peak worker RSS <= 1.5 GiB.
 
 Before either timed run, an untimed one-trial batch of the same config (5 s of babbling, 1 s per
@@ -105,21 +107,31 @@ def main() -> None:
     ap.add_argument("--config", type=Path, default=PAPER)
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="config override with a TOML value, e.g. babbling.duration_s=4")
+    ap.add_argument("--repeats", type=int, default=1,
+                    help="alternate the 1- and 2-worker runs this many times; the figures use "
+                         "the fastest run of each (the machine's noise only ever slows a run)")
     ap.add_argument("--json", action="store_true", help="print one JSON object on the last line")
     args = ap.parse_args()
     overrides = parse_overrides(args.set)
     cfg = load_config(args.config, overrides=overrides)
     with tempfile.TemporaryDirectory(prefix="paper_batch_") as tmp:
         warm_s = warm_up(cfg, args.config, overrides, Path(tmp) / "warm-up")
-        one, rss1 = timed_run(cfg, 1, Path(tmp) / "w1")
-        two, rss2 = timed_run(cfg, 2, Path(tmp) / "w2")
+        runs = {1: [], 2: []}
+        for k in range(args.repeats):
+            for workers in (1, 2):
+                runs[workers].append(timed_run(cfg, workers, Path(tmp) / f"w{workers}-{k}"))
+    (one, _), (two, _) = (min(runs[w], key=lambda r: r[0]["wall_s"]) for w in (1, 2))
+    rss = max(peak for w in (1, 2) for _, peak in runs[w])
+    walls = {w: [round(r["wall_s"], 2) for r, _ in runs[w]] for w in (1, 2)}
+    identical = all(r["metrics"] == one["metrics"] for w in (1, 2) for r, _ in runs[w])
     result = {
         "config": str(args.config), "overrides": args.set, "trials": sum(one["counts"].values()),
         "done_1_worker": one["counts"]["done"], "done_2_workers": two["counts"]["done"],
         "wall_s_1_worker": round(one["wall_s"], 2), "wall_s_2_workers": round(two["wall_s"], 2),
         "speedup": round(one["wall_s"] / two["wall_s"], 3),
-        "peak_worker_rss_mb": round(max(rss1, rss2) / 2**20, 1),
-        "metrics_identical": one["metrics"] == two["metrics"],
+        "peak_worker_rss_mb": round(rss / 2**20, 1),
+        "metrics_identical": identical,
+        "repeats": args.repeats, "all_walls_s": {"1_worker": walls[1], "2_workers": walls[2]},
         "sim_steps": one["steps"],
         "steps_per_s_per_worker": round(one["steps"] / one["wall_s"], 1),
         "mean_trial_phase_s_1_worker": one["phases"],
