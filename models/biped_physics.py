@@ -28,7 +28,6 @@ from typing import Literal
 import exudyn as exu
 import exudyn.itemInterface as eii
 import numpy as np
-from numpy.linalg import _umath_linalg
 
 from cosim.errors import InputError, StepError
 from models.biped_forces import (
@@ -53,7 +52,6 @@ from models.exudyn_callback import (
     W_CALLS,
     W_NEXT_STEP,
     W_SIZE,
-    all_finite_call,
     stage_call,
     store_state_call,
 )
@@ -137,7 +135,6 @@ class BipedPhysics:
         self._it = self._solver.it
         self._system_data = mbs.systemData
         self._store_state = store_state_call()
-        self._all_finite = all_finite_call()
 
     def _motor_mass(self, p: BipedParameters) -> np.ndarray | exu.MatrixContainer:
         """The generic object's mass matrix over both nodes: the reflected rotor inertias (unit
@@ -330,26 +327,18 @@ class BipedPhysics:
 
     def _refresh_aux(self) -> None:
         """Forces, diagnostics and accelerations at the current state, from Exudyn's own mass
-        matrix and right-hand side (its force call fills the diagnostics; anchors stay put).
-
-        ``np.linalg.solve`` is its LAPACK gufunc inside an ``errstate`` block that turns a
-        singular matrix into LinAlgError; the block costs 7 of its 11 us. The gufunc is called
-        directly (same routine, same bits); a singular matrix gives non-finite accelerations,
-        which raise here."""
+        matrix and right-hand side (its force call fills the diagnostics; anchors stay put)."""
         solver, mbs = self._solver, self._mbs
         self._new_step[0] = 0.0
         self._work[W_NEXT_STEP] = -1.0
         solver.ComputeMassMatrix(mbs)
         solver.ComputeODE2RHS(mbs)
-        if self.callback == "dispatch":
+        try:
             self._acc[:] = np.linalg.solve(solver.GetSystemMassMatrix(),
                                            solver.GetSystemResidual())
-            return
-        _umath_linalg.solve1(solver.GetSystemMassMatrix(), solver.GetSystemResidual(),
-                             signature="dd->d", out=self._acc)
-        if not self._all_finite(self._acc):
-            raise StepError("the mass matrix is singular (non-finite accelerations)",
-                            unit="physics", time=self.time)
+        except np.linalg.LinAlgError:
+            raise StepError("the mass matrix is singular", unit="physics",
+                            time=self.time) from None
 
     # -- state ------------------------------------------------------------------------------
     def get_state(self) -> PhysicsState:

@@ -81,15 +81,6 @@ def store_state(q: tuple, qd: tuple, q_out: np.ndarray, qd_out: np.ndarray) -> b
     return finite
 
 
-@njit(types.boolean(_ARRAY), cache=True, error_model="numpy")
-def all_finite(a: np.ndarray) -> bool:
-    """True if no entry of ``a`` is inf or NaN."""
-    for i in range(a.shape[0]):
-        if not math.isfinite(a[i]):
-            return False
-    return True
-
-
 numba.config.CACHE_DIR = _CACHE_DIR_OUTSIDE
 
 
@@ -108,8 +99,3 @@ def stage_call():
 def store_state_call():
     """:func:`store_state` without dispatch."""
     return entry_point(store_state)
-
-
-def all_finite_call():
-    """:func:`all_finite` without dispatch."""
-    return entry_point(all_finite)
