@@ -73,6 +73,7 @@ UNIT_PARAMETERS: dict[str, tuple[str, str]] = {
     "contact_dissipation": ("contact_dissipation", "s/m"),
     "friction_coefficient": ("friction_coefficient", "1"),
     "carriage_friction_force": ("carriage_friction_force", "N"),
+    "pwm_max_voltage": ("pwm_max_voltage", "V"),
     "internal_step": ("internal_step", "s"),
 }
 START_ANGLES = ("start_q_hip_l", "start_q_knee_l", "start_q_hip_r", "start_q_knee_r")

@@ -97,7 +97,8 @@ def test_batch_hash_ignores_workers_and_output_dir_but_not_content(tmp_path):
     assert load_config(path, {"babbling.duration_s": 5.0}).batch_hash() != base
 
 
-@pytest.mark.parametrize("name", ["paper.toml", "paper_n20.toml", "compliance_sweep.toml"])
+@pytest.mark.parametrize(
+    "name", ["paper.toml", "paper_n20.toml", "compliance_sweep.toml", "drive_voltage_sweep.toml"])
 def test_shipped_configs_are_valid(name):
     cfg = load_config(CONFIGS / name)
     assert cfg.name
@@ -113,6 +114,12 @@ def test_compliance_sweep_spans_two_decades_of_tendon_stiffness():
     cfg = load_config(CONFIGS / "compliance_sweep.toml")
     values = cfg.sweep["plant.tendon_stiffness"]
     assert max(values) / min(values) >= 100.0
+
+
+def test_drive_voltage_sweep_includes_the_papers_30_pwm_per_volt_and_the_nominal_24_v():
+    cfg = load_config(CONFIGS / "drive_voltage_sweep.toml")
+    values = cfg.sweep["plant.pwm_max_voltage"]
+    assert 255.0 / 30.0 == pytest.approx(8.5, abs=0.01) and 8.5 in values and 24.0 in values
 
 
 def test_unknown_plant_backend_is_named(tmp_path):

@@ -8,8 +8,10 @@ import numpy as np
 import pytest
 
 from cosim.errors import InputError
-from models import BipedPlant
+from cosim.parameters import load_parameters
+from models import PAPER_BIPED, BipedPlant
 from models.biped import MOTORS
+from models.biped_params import load_biped_parameters
 from tests.models.plant_runs import drive, random_pwm, started
 from tests.unit_contract import check_unit_contract
 
@@ -121,6 +123,18 @@ def test_hip_height_parameter_sets_the_support_height():
     low = started(hip_height=0.45)  # the straight legs (0.415 m) clear the ground
     assert low.get("hip_z") == pytest.approx(0.45)
     assert started(hip_height=0.6).get("foot_z_l") == pytest.approx(0.2)
+
+
+@pytest.mark.parametrize("supply", [8.5, 24.0])
+def test_pwm_max_voltage_parameter_sets_the_motor_terminal_voltage(supply):
+    # the motor equation, by hand: V = i R + k_t N w_out, with V = pwm / 255 * supply
+    p = load_biped_parameters(load_parameters(PAPER_BIPED))
+    plant = started(pwm_max_voltage=supply)
+    out = drive(plant, np.full((20, 6), 200.0), ["current_l1", "motor_speed_l1"])
+    volts = out["current_l1"] * p.terminal_resistance + (
+        p.torque_constant * p.gear_ratio * out["motor_speed_l1"])
+    assert np.allclose(volts, 200.0 / 255.0 * supply, rtol=1e-9)
+    assert abs(out["motor_speed_l1"]).max() > 1.0  # the motor moved: back-EMF took part
 
 
 def test_start_pose_has_just_taut_tendons():
