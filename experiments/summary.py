@@ -1,10 +1,10 @@
 """Summaries of a run's finished trials: per babbling type, sweep point and condition.
 
 Reads the flat metric keys the protocol stores per trial (``spread_l``, ``c2.success``,
-``c2.speed_m_s``, ``c2.dfa_alpha_l``, ``c2.rmse_q_hip_l``, ``c2.foot_rmse_l``,
-``c2.path_deviation_l``, ...; ``None`` when undefined) and turns them into success
-rates with Wilson intervals, mean speeds / spreads / alphas with t intervals, and Welch tests of
-the DFA alpha change between conditions, as the paper compares them.
+``c2.speed_m_s``, ``c2.max_displacement_m``, ``c2.dfa_alpha_l``, ``c2.rmse_q_hip_l``,
+``c2.foot_rmse_l``, ``c2.path_deviation_l``, ...; ``None`` when undefined) and turns them into
+success rates with Wilson intervals, mean speeds / spreads / alphas with t intervals, and Welch
+tests of the DFA alpha change between conditions, as the paper compares them.
 """
 
 from __future__ import annotations
@@ -32,7 +32,12 @@ _CONDITION_KEY = re.compile(r"^c(\d+)\.")
 
 @dataclass(frozen=True)
 class ConditionSummary:
-    """One condition for one group of trials: success rate, speeds, alphas, tracking errors."""
+    """One condition for one group of trials: success rate, speeds, alphas, tracking errors.
+
+    ``max_displacements_m`` holds each trial's largest forward hip displacement within the time
+    limit (defined for failed trials too, unlike ``speeds_m_s``); the per-leg lists hold left
+    and right values of every trial.
+    """
 
     condition_id: int
     trials: int
@@ -46,6 +51,7 @@ class ConditionSummary:
     rmse_q_knee_rad: list[float]
     foot_rmse_m: list[float]
     path_deviation_m: list[float]
+    max_displacements_m: list[float]
 
 
 @dataclass(frozen=True)
@@ -165,6 +171,7 @@ def _condition(cid: int, rows: list[TrialRow]) -> ConditionSummary:
         rmse_q_knee_rad=_per_leg(rows, p + "rmse_q_knee"),
         foot_rmse_m=_per_leg(rows, p + "foot_rmse"),
         path_deviation_m=_per_leg(rows, p + "path_deviation"),
+        max_displacements_m=_numbers(r.metrics.get(p + "max_displacement_m") for r in rows),
     )
 
 

@@ -49,6 +49,16 @@ def test_spread_and_alpha_values_are_the_stored_per_leg_values(summary, tiny_swe
             assert cond.alphas == [a for a in stored if a is not None]
 
 
+def test_each_condition_carries_every_trials_largest_hip_displacement(summary, tiny_sweep_run):
+    with ResultStore(tiny_sweep_run) as store:
+        rows = {r.trial_id: r for r in store.trials(status="done")}
+    for group in summary.groups:
+        for cid, cond in group.conditions.items():
+            stored = [rows[t].metrics[f"c{cid}.max_displacement_m"] for t in group.trial_ids]
+            assert cond.max_displacements_m == stored
+            assert all(d >= 0.0 for d in stored)
+
+
 def test_empty_run_directory_is_refused_naming_it(tmp_path):
     with pytest.raises(ReportError, match=f"{tmp_path}: no results to report"):
         summarise_run(tmp_path)
