@@ -295,6 +295,82 @@ def sweep_figure(
     return fig
 
 
+def sweep_tracking_figure(
+    key: str,
+    values: Sequence[float],
+    spreads: Mapping[str, Sequence[Interval | None]],
+    path_deviations: Mapping[int, Mapping[str, Sequence[Interval | None]]],
+    displacements: Mapping[int, Mapping[str, Sequence[Interval | None]]],
+) -> Figure:
+    """Spread, path deviation and largest hip displacement against one swept parameter.
+
+    Where no trial walks, the success figure is flat; these say whether the babbling covered
+    the path, how far the feet strayed from it and how far the hip moved at all. Top panel:
+    ``spreads[kind]`` (mean over trials and legs, 95 % t CI), one entry per swept value. Then one
+    row per condition: ``path_deviations[cid][kind]`` (RMS distance of the foot to the desired
+    path, m, drawn in mm) and ``displacements[cid][kind]`` (largest forward hip displacement
+    within the time limit, m, drawn in cm). None where nothing is defined; types are offset a
+    little along x, as in :func:`sweep_figure`.
+    """
+    x = np.asarray(values, float)
+    log = bool(np.all(x > 0) and x.max() / x.min() >= 10.0)
+    cids = list(path_deviations)
+    fig = plt.figure(figsize=(11.0, 3.4 * (1 + len(cids))))
+    grid = fig.add_gridspec(1 + len(cids), 2)
+    ax_spread = fig.add_subplot(grid[0, :])
+    rows = [
+        (fig.add_subplot(grid[1 + r, 0]), fig.add_subplot(grid[1 + r, 1])) for r in range(len(cids))
+    ]
+    span = x.max() - x.min() or 1.0
+    xlim = (
+        (x.min() / 10**0.15, x.max() * 10**0.15)
+        if log
+        else (x.min() - 0.1 * span, x.max() + 0.1 * span)
+    )
+
+    def shifted(k: int, n: int) -> np.ndarray:
+        shift = (k - (n - 1) / 2) * 0.04
+        return x * 10**shift if log else x + shift * span
+
+    def style(kind: str) -> dict[str, Any]:
+        return {"fmt": "o-", "color": COLOURS.get(kind, "tab:gray"), "capsize": 4, "label": kind}
+
+    for k, kind in enumerate(spreads):
+        _errorbar(ax_spread, shifted(k, len(spreads)), spreads[kind], 1.0, **style(kind))
+    ax_spread.set(ylabel="spread (fraction of pixels visited)", ylim=(0, 1.05))
+    ax_spread.set_title(
+        "Spread of the babbling data, mean over trials and legs, 95 % CI", fontsize=10
+    )
+    for (ax_d, ax_h), cid in zip(rows, cids, strict=True):
+        kinds = list(path_deviations[cid])
+        for k, kind in enumerate(kinds):
+            xk = shifted(k, len(kinds))
+            _errorbar(ax_d, xk, path_deviations[cid][kind], 1000.0, **style(kind))
+            _errorbar(ax_h, xk, displacements.get(cid, {}).get(kind, ()), 100.0, **style(kind))
+        ax_d.set(ylabel="path deviation (mm)")
+        ax_d.set_ylim(bottom=0)
+        ax_d.set_title(
+            f"Condition {cid}: RMS foot distance to the desired path, 95 % CI", fontsize=10
+        )
+        ax_h.set(ylabel="largest hip displacement (cm)")
+        ax_h.set_ylim(bottom=0)
+        ax_h.set_title(f"Condition {cid}: largest forward hip displacement, 95 % CI", fontsize=10)
+    for ax in [ax_spread, *(ax for pair in rows for ax in pair)]:
+        ax.set_xlabel(key)
+        if log:
+            ax.set_xscale("log")
+        ax.set_xlim(xlim)
+        ax.set_xticks(x, [f"{v:g}" for v in x])
+        ax.minorticks_off()
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8)
+        else:
+            ax.text(0.5, 0.5, "no data", transform=ax.transAxes, ha="center")
+    fig.suptitle(f"Spread, tracking and displacement vs {key}")
+    fig.tight_layout(rect=(0.0, 0.0, 1.0, 1.0 - 0.3 / fig.get_figheight()))  # room for the title
+    return fig
+
+
 def _errorbar(
     ax: plt.Axes, x: np.ndarray, intervals: Sequence[Interval | None], scale: float, **style: Any
 ) -> None:

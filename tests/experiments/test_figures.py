@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from experiments import figures
+from experiments.metrics.statistics import Interval, mean_interval
 from experiments.store import ResultStore
 from experiments.summary import summarise_run
 
@@ -67,3 +68,99 @@ def test_sweep_figure_uses_a_log_axis_over_a_decade(tiny_sweep_run):
                 speeds[2][g.babbling].append(g.conditions[2].speed)
     fig = figures.sweep_figure("plant.tendon_stiffness", [2000.0, 20000.0], rates, speeds)
     assert all(ax.get_xscale() == "log" for ax in fig.get_axes())
+
+
+def _iv(mean: float, low: float, high: float, n: int = 2) -> Interval:
+    return Interval(mean, low, high, 0.95, n)
+
+
+def _plotted(fig) -> dict[str, dict[str, tuple[np.ndarray, np.ndarray]]]:
+    """Panel title -> babbling type -> (x, y) of its errorbar line."""
+    return {
+        ax.get_title(): {
+            c.get_label(): (c.lines[0].get_xdata(), c.lines[0].get_ydata()) for c in ax.containers
+        }
+        for ax in fig.get_axes()
+    }
+
+
+def test_sweep_tracking_figure_draws_one_line_per_type_and_panel_in_mm_and_cm():
+    nan = float("nan")
+    fig = figures.sweep_tracking_figure(
+        "plant.tendon_stiffness",
+        [2000.0, 20000.0, 200000.0],
+        {
+            "naive": [_iv(0.2, 0.1, 0.3), _iv(0.3, 0.2, 0.4), None],
+            "natural": [_iv(0.5, 0.4, 0.6), _iv(0.6, 0.5, 0.7), _iv(0.7, 0.6, 0.8)],
+        },
+        {
+            2: {
+                "naive": [_iv(0.004, 0.003, 0.005), None, _iv(0.006, 0.005, 0.007)],
+                "natural": [_iv(0.002, 0.001, 0.003), _iv(0.001, nan, nan, 1), None],
+            }
+        },
+        {
+            2: {
+                "naive": [_iv(0.01, 0.0, 0.02), _iv(0.02, 0.01, 0.03), _iv(0.03, 0.02, 0.04)],
+                "natural": [None, _iv(0.05, 0.04, 0.06), None],
+            }
+        },
+    )
+    plotted = _plotted(fig)
+    spread = plotted["Spread of the babbling data, mean over trials and legs, 95 % CI"]
+    deviation = plotted["Condition 2: RMS foot distance to the desired path, 95 % CI"]
+    displacement = plotted["Condition 2: largest forward hip displacement, 95 % CI"]
+    assert len(plotted) == 3
+    assert np.allclose(spread["naive"][1], [0.2, 0.3])
+    assert np.allclose(spread["natural"][1], [0.5, 0.6, 0.7])
+    assert np.allclose(deviation["naive"][1], [4.0, 6.0])  # mm
+    assert np.allclose(deviation["natural"][1], [2.0, 1.0])
+    assert np.allclose(displacement["naive"][1], [1.0, 2.0, 3.0])  # cm
+    assert np.allclose(displacement["natural"][1], [5.0])
+    # types offset a little to either side of the swept value, undefined entries left out
+    naive_x, natural_x = deviation["naive"][0], deviation["natural"][0]
+    assert np.all(naive_x < [2000.0, 200000.0]) and np.all(natural_x > [2000.0, 20000.0])
+    assert np.allclose(naive_x, [2000.0, 200000.0], rtol=0.1)
+    for ax in fig.get_axes():
+        assert ax.get_xscale() == "log" and ax.get_xlabel() == "plant.tendon_stiffness"
+        assert [t.get_text() for t in ax.get_legend().get_texts()] == list(plotted[ax.get_title()])
+        colours = {c.get_label(): c.lines[0].get_color() for c in ax.containers}
+        assert colours == {k: figures.COLOURS[k] for k in colours}
+    ylabels = [ax.get_ylabel() for ax in fig.get_axes()]
+    assert ylabels[1:] == ["path deviation (mm)", "largest hip displacement (cm)"]
+    assert fig._suptitle.get_text() == "Spread, tracking and displacement vs plant.tendon_stiffness"
+
+
+def test_sweep_tracking_figure_of_a_real_run_plots_the_summarys_means(tiny_sweep_run):
+    summary = summarise_run(tiny_sweep_run)
+    values = [2000.0, 20000.0]
+    by = {(g.babbling, g.sweep["plant.tendon_stiffness"]): g for g in summary.groups}
+    kinds = ["naive", "natural"]
+    cids = sorted(summary.groups[0].conditions)
+
+    def mean(xs):
+        return mean_interval(xs) if xs else None
+
+    spreads = {k: [by[k, v].spread for v in values] for k in kinds}
+    deviations = {
+        c: {k: [mean(by[k, v].conditions[c].path_deviation_m) for v in values] for k in kinds}
+        for c in cids
+    }
+    displacements = {
+        c: {k: [mean(by[k, v].conditions[c].max_displacements_m) for v in values] for k in kinds}
+        for c in cids
+    }
+    fig = figures.sweep_tracking_figure(
+        "plant.tendon_stiffness", values, spreads, deviations, displacements
+    )
+    plotted = _plotted(fig)
+    assert len(fig.get_axes()) == 1 + 2 * len(cids)
+    spread = plotted["Spread of the babbling data, mean over trials and legs, 95 % CI"]
+    for k in kinds:
+        assert np.allclose(spread[k][1], [by[k, v].spread.estimate for v in values])
+        for c in cids:
+            dev = plotted[f"Condition {c}: RMS foot distance to the desired path, 95 % CI"][k][1]
+            hip = plotted[f"Condition {c}: largest forward hip displacement, 95 % CI"][k][1]
+            conds = [by[k, v].conditions[c] for v in values]
+            assert np.allclose(dev, [1000.0 * np.mean(x.path_deviation_m) for x in conds])
+            assert np.allclose(hip, [100.0 * np.mean(x.max_displacements_m) for x in conds])
