@@ -4,8 +4,8 @@
 paper's Figures 5-7 for one example trial (the first seed run with both babbling types), success
 rates with Wilson 95 % intervals, speeds, spreads, a table of this run beside the paper's
 numbers, DFA tests, tracking errors, failed trials, and for sweep configs a success-rate and
-speed vs swept-parameter figure. The HTML is written last and atomically, so a report page
-never refers to figures that are not there.
+speed vs swept-parameter figure and a spread, path-deviation and hip-displacement one. The
+HTML is written last and atomically, so a report page never refers to figures that are not there.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ import numpy as np
 
 from cosim.parameters import load_parameters
 from experiments import figures, paper_reference
-from experiments.metrics.statistics import Interval
+from experiments.metrics.statistics import Interval, mean_interval
 from experiments.store import ResultStore, TrialRow
 from experiments.summary import GroupSummary, RunSummary, summarise_run
 
@@ -181,6 +181,35 @@ class _Sections:
         if cids:
             fig = figures.sweep_figure(key, values, rates, speeds)
             self._figure("sweep.png", fig, f"Success rate and speed vs {key}")
+        self._sweep_tracking_figure(key, kinds, values)
+
+    def _sweep_tracking_figure(self, key: str, kinds: list[str], values: list[Any]) -> None:
+        """Spread, path deviation and hip displacement vs the swept value: what the success
+        figure cannot show when no trial walks. Every condition, the air included (the inverse
+        map's tracking without contact is the baseline of the others)."""
+        cids = sorted({c for g in self.s.groups for c in g.conditions})
+        spreads: dict[str, list[Interval | None]] = {}
+        deviations: dict[int, dict[str, list[Interval | None]]] = {c: {} for c in cids}
+        displacements: dict[int, dict[str, list[Interval | None]]] = {c: {} for c in cids}
+        for kind in kinds:
+            by_value = {g.sweep[key]: g for g in self.s.groups if g.babbling == kind}
+            groups = [by_value.get(v) for v in values]
+            spreads[kind] = [g.spread if g else None for g in groups]
+            for cid in cids:
+                conds = [g.conditions.get(cid) if g else None for g in groups]
+                deviations[cid][kind] = [_mean(c.path_deviation_m) if c else None for c in conds]
+                displacements[cid][kind] = [
+                    _mean(c.max_displacements_m) if c else None for c in conds
+                ]
+        fig = figures.sweep_tracking_figure(key, values, spreads, deviations, displacements)
+        self._figure("sweep_tracking.png", fig, f"Spread, tracking and displacement vs {key}")
+        self.parts.append(
+            "<p class='note'>Why trials walk or not: spread of the babbling data (mean over "
+            "trials and legs), RMS distance of the foot to the desired path (mean over trials "
+            "and legs) and the largest forward hip displacement in the time limit (mean over "
+            "trials; a walk is the condition's success distance, 40 cm in the paper), each with "
+            "a 95 % t interval.</p>"
+        )
 
     def _animation(self) -> None:
         if not self.example or self.animation_s <= 0:
@@ -407,6 +436,12 @@ def _interval(iv: Interval | None, scale: float = 1.0) -> str:
     if math.isnan(iv.low):
         return f"{iv.estimate * scale:.3g} (n = 1)"
     return f"{iv.estimate * scale:.3g} [{iv.low * scale:.3g}, {iv.high * scale:.3g}] (n = {iv.n})"
+
+
+def _mean(values: Sequence[float]) -> Interval | None:
+    """Mean of values that cannot be negative (distances), 95 % t interval clipped at 0; None
+    without values."""
+    return mean_interval(values, bounds=(0.0, math.inf)) if values else None
 
 
 def _mean_str(values: Sequence[float], scale: float) -> str:

@@ -22,7 +22,7 @@ def report(tiny_sweep_run, tmp_path_factory):
 
 def test_report_page_is_written_with_every_figure_as_a_png(report):
     names = {p.name for p in report.parent.glob("*.png")}
-    expected = {"fig5_babbling.png", "fig6_foot_paths.png", "sweep.png"}
+    expected = {"fig5_babbling.png", "fig6_foot_paths.png", "sweep.png", "sweep_tracking.png"}
     assert expected <= names
     for stem in ("success", "speed", "spread", "fig7_dfa"):
         assert {
@@ -31,6 +31,18 @@ def test_report_page_is_written_with_every_figure_as_a_png(report):
         } <= names
     for png in report.parent.glob("*.png"):
         assert png.read_bytes()[:8] == PNG_MAGIC
+
+
+def test_report_of_a_sweep_shows_spread_tracking_and_displacement_beside_the_success_figure(
+    report,
+):
+    page = report.read_text(encoding="utf-8")
+    success = page.index("Success rate and speed vs plant.tendon_stiffness (sweep.png)")
+    tracking = page.index(
+        "Spread, tracking and displacement vs plant.tendon_stiffness (sweep_tracking.png)"
+    )
+    assert page[success:tracking].count("<figure>") == 1  # the next figure after sweep.png
+    assert "largest forward hip displacement in the time limit" in page
 
 
 def test_report_page_is_self_contained(report):
