@@ -9,18 +9,13 @@ and that the compiled backend never runs a stale cached copy of the force law.
 
 from __future__ import annotations
 
-import os
-import shutil
-import subprocess
-import sys
-from pathlib import Path
-
 import numba
 import numpy as np
 import pytest
 
 from models import PAPER_BIPED, load_biped_parameters
 from models.biped_forces import _stop_torque, kernel_cache_dir
+from tests.models.force_law_edit import probe_around_an_edit
 from tests.models.plant_runs import drive, random_pwm, started
 
 P = load_biped_parameters(PAPER_BIPED)
@@ -89,31 +84,15 @@ print(repr(float(ctx[C_FORCES + 3])))
 """
 
 
-def _probe(tree: Path) -> float:
-    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
-    out = subprocess.run([sys.executable, "-c", _PROBE], cwd=tree, env=env, check=True,
-                         capture_output=True, text=True, timeout=600)
-    return float(out.stdout.strip().splitlines()[-1])
-
-
 def test_compiled_kernel_follows_an_edit_of_the_force_law_despite_numba_cache(tmp_path):
     """Regression: numba's cache stamps a function with its own file only, so the compiled
     backend (biped_compiled.py, which inlines biped_forces.py) kept running the old force law
     after biped_forces.py was edited, until its cache files were deleted by hand. In a copy of
     the package: compile and cache, edit the stop law, run again."""
-    root = Path(__file__).resolve().parents[2]
-    for package in ("cosim", "models"):
-        shutil.copytree(root / package, tmp_path / package,
-                        ignore=shutil.ignore_patterns("__pycache__"))
-    before = _probe(tmp_path)
+    before, cached, edited = probe_around_an_edit(tmp_path, _PROBE)
     assert before == pytest.approx(-P.limit_stiffness * 0.02, rel=1e-6)
-    assert _probe(tmp_path) == before  # second run loads the cache
-    forces = tmp_path / "models" / "biped_forces.py"
-    text = forces.read_text()
-    assert text.count("return -_hunt_crossley(q - hi, dq, k, a)") == 1
-    forces.write_text(text.replace("return -_hunt_crossley(q - hi, dq, k, a)",
-                                   "return -2.0 * _hunt_crossley(q - hi, dq, k, a)"))
-    assert _probe(tmp_path) == pytest.approx(2.0 * before, rel=1e-12)
+    assert cached == before
+    assert edited == pytest.approx(2.0 * before, rel=1e-12)
 
 
 def test_kernel_cache_dir_changes_with_every_source_and_is_not_left_set(tmp_path):

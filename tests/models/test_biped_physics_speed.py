@@ -3,12 +3,6 @@ same bits in every signal, through contact, snapshots, split mode and odd step s
 
 from __future__ import annotations
 
-import os
-import shutil
-import subprocess
-import sys
-from pathlib import Path
-
 import exudyn as exu
 import numpy as np
 import pytest
@@ -17,6 +11,7 @@ from cosim.errors import InputError, StepError
 from models import PAPER_BIPED, load_biped_parameters
 from models.biped_forces import S_AUX
 from models.biped_physics import BipedPhysics
+from tests.models.force_law_edit import probe_around_an_edit
 
 P = load_biped_parameters(PAPER_BIPED).with_values(hip_height=0.39)
 START = np.array([0.0, 0.0, 0.3, 0.6, -0.2, 0.4] + [0.0] * 6)
@@ -101,27 +96,11 @@ print(repr(float(ctx[C_FORCES + 3])))
 """
 
 
-def _probe(tree: Path) -> float:
-    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
-    out = subprocess.run([sys.executable, "-c", _PROBE], cwd=tree, env=env, check=True,
-                         capture_output=True, text=True, timeout=600)
-    return float(out.stdout.strip().splitlines()[-1])
-
-
 def test_exudyn_stage_follows_an_edit_of_the_force_law_despite_numba_cache(tmp_path):
     """The stage function (exudyn_callback.py) inlines biped_forces.py; numba stamps its cache
     with the stage's own file, so without the hash-keyed cache directory an edit of the force
     law would leave the Exudyn backend on the old one."""
-    root = Path(__file__).resolve().parents[2]
-    for package in ("cosim", "models"):
-        shutil.copytree(root / package, tmp_path / package,
-                        ignore=shutil.ignore_patterns("__pycache__"))
-    before = _probe(tmp_path)
+    before, cached, edited = probe_around_an_edit(tmp_path, _PROBE)
     assert before == pytest.approx(-P.limit_stiffness * 0.02, rel=1e-6)
-    assert _probe(tmp_path) == before  # second run loads the cache
-    forces = tmp_path / "models" / "biped_forces.py"
-    text = forces.read_text()
-    assert text.count("return -_hunt_crossley(q - hi, dq, k, a)") == 1
-    forces.write_text(text.replace("return -_hunt_crossley(q - hi, dq, k, a)",
-                                   "return -2.0 * _hunt_crossley(q - hi, dq, k, a)"))
-    assert _probe(tmp_path) == pytest.approx(2.0 * before, rel=1e-12)
+    assert cached == before
+    assert edited == pytest.approx(2.0 * before, rel=1e-12)
