@@ -14,6 +14,7 @@ from pathlib import Path
 import psutil
 import pytest
 
+from cosim.errors import TrajectoryInfeasibleError
 from experiments.runner import run_batch
 from experiments.store import ResultStore
 
@@ -182,6 +183,19 @@ def test_cli_refuses_a_bad_config_with_exit_1_naming_the_key(tmp_path):
     assert rc.returncode == 1
     assert "key 'babbling.duration_s'" in rc.stderr and "bad.toml" in rc.stderr
     assert not (tmp_path / "bad").exists()
+
+
+def test_infeasible_trajectory_stops_a_local_batch_before_any_trial_runs(tmp_path):
+    # the design runs after the worker processes have started (to overlap their imports), but
+    # still before the first trial is handed out
+    cfg = tiny_config(**{"trajectory.harmonics": 3})
+    with pytest.raises(TrajectoryInfeasibleError, match="foot path itself"):
+        run_batch(cfg, workers=2, out=tmp_path, show_progress=False)
+    with ResultStore(tmp_path / cfg.name) as st:
+        assert st.counts() == {"pending": 4, "running": 0, "done": 0, "failed": 0}
+    workers = [p for p in psutil.Process().children(recursive=True)
+               if "spawn_main" in " ".join(p.cmdline())]  # not the resource tracker
+    assert not workers  # they were stopped
 
 
 def test_trial_whose_plant_diverges_is_recorded_with_the_step_error(tmp_path):
