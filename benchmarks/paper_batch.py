@@ -24,13 +24,12 @@ import json
 import os
 import tempfile
 import threading
-import tomllib
 from pathlib import Path
 from typing import Any
 
 import psutil
 
-from experiments.config import ExperimentConfig, load_config
+from experiments.config import ExperimentConfig, load_config, parse_overrides
 from experiments.runner import run_batch
 from experiments.store import ResultStore
 
@@ -91,15 +90,6 @@ def warm_up(cfg: ExperimentConfig, config: Path, overrides: dict[str, Any], out:
              "babbling.duration_s": 5.0, "conditions.*.time_limit_s": 1.0}
     return run_batch(load_config(config, overrides=small), workers=1, out=out,
                      show_progress=False).wall_s
-
-
-def parse_overrides(items: list[str]) -> dict[str, Any]:
-    """``KEY=VALUE`` pairs with TOML values (``babbling.duration_s=4``)."""
-    out = {}
-    for item in items:
-        key, _, value = item.partition("=")
-        out[key] = tomllib.loads(f"v = {value}")["v"]
-    return out
 
 
 def main() -> None:

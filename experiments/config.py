@@ -32,6 +32,8 @@ import hashlib
 import importlib
 import json
 import math
+import tomllib
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, Literal
 
@@ -301,6 +303,22 @@ def validate_config(
     _check_dataclass_sections(cfg, origin)
     _check_sweep_points(cfg, raw, origin)
     return cfg
+
+
+def parse_overrides(items: Sequence[str]) -> dict[str, Any]:
+    """``KEY=VALUE`` pairs (command-line ``--set``) with VALUE a TOML value, as a dict of dotted
+    keys for :func:`load_config`; a pair that does not parse is named in the error."""
+    out: dict[str, Any] = {}
+    for item in items:
+        key, eq, value = item.partition("=")
+        if not eq or not key.strip():
+            raise ConfigError(f"--set {item!r}: expected KEY=VALUE, e.g. babbling.duration_s=4")
+        try:
+            out[key.strip()] = tomllib.loads(f"v = {value}")["v"]
+        except tomllib.TOMLDecodeError:
+            raise ConfigError(f"--set {item!r}: the value is not a TOML value (quote strings: "
+                              f'{key.strip()}="{value}")') from None
+    return out
 
 
 def apply_override(raw: dict[str, Any], key: str, value: Any, origin: str) -> None:

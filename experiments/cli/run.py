@@ -1,4 +1,5 @@
-"""``tendon-cosim run CONFIG.toml``: run (or resume) a batch, then write its report.
+"""``tendon-cosim run CONFIG.toml [--set KEY=VALUE ...]``: run (or resume) a batch, then write
+its report.
 
 Exit status: 0 when every trial is done; 1 for a bad config or an unusable run directory
 (nothing is run); 3 when the batch finished but some trials failed (their errors are in the
@@ -13,7 +14,7 @@ from pathlib import Path
 
 import click
 
-from experiments.config import load_config
+from experiments.config import load_config, parse_overrides
 
 EXIT_FAILED_TRIALS = 3
 
@@ -39,6 +40,14 @@ EXIT_FAILED_TRIALS = 3
     default=None,
     help="Output directory (default: the config's output_dir); results in OUT/<name>.",
 )
+@click.option(
+    "--set",
+    "overrides",
+    multiple=True,
+    metavar="KEY=VALUE",
+    help="Override a config key with a TOML value, e.g. --set 'plant.backend=\"compiled\"' "
+    "(repeatable). A changed config needs its own --out or name.",
+)
 @click.option("--retry-failed", is_flag=True, help="Run trials that failed before again.")
 @click.option("--allow-failures", is_flag=True, help="Exit 0 even if some trials failed.")
 @click.option("--no-report", is_flag=True, help="Do not write the report at the end.")
@@ -48,6 +57,7 @@ def run(
     workers: int | None,
     dask_address: str | None,
     out: Path | None,
+    overrides: tuple[str, ...],
     retry_failed: bool,
     allow_failures: bool,
     no_report: bool,
@@ -56,7 +66,7 @@ def run(
     """Run the trials of CONFIG (skipping finished ones) and write the report."""
     from experiments.runner import run_batch
 
-    cfg = load_config(config)
+    cfg = load_config(config, overrides=parse_overrides(overrides))
     run_dir = (out if out is not None else Path(cfg.output_dir)) / cfg.name
     click.echo(f"results: {run_dir.resolve()} (database results.sqlite, series trials/*.npz)")
     signal.signal(signal.SIGTERM, _interrupt)

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from cosim.errors import ConfigError
-from experiments.config import load_config
+from experiments.config import load_config, parse_overrides
 
 CONFIGS = Path(__file__).parents[2] / "experiments" / "configs"
 
@@ -120,6 +120,21 @@ def test_drive_voltage_sweep_includes_the_papers_30_pwm_per_volt_and_the_nominal
     cfg = load_config(CONFIGS / "drive_voltage_sweep.toml")
     values = cfg.sweep["plant.pwm_max_voltage"]
     assert 255.0 / 30.0 == pytest.approx(8.5, abs=0.01) and 8.5 in values and 24.0 in values
+
+
+def test_set_overrides_parse_toml_values_by_dotted_key():
+    items = ["babbling.duration_s=4", 'plant.backend="compiled"', "seeds=[1, 2]"]
+    assert parse_overrides(items) == {
+        "babbling.duration_s": 4, "plant.backend": "compiled", "seeds": [1, 2]}
+
+
+@pytest.mark.parametrize("item, words", [("duration_s", "expected KEY=VALUE"),
+                                         ("=4", "expected KEY=VALUE"),
+                                         ("plant.backend=compiled", "not a TOML value")])
+def test_set_override_that_does_not_parse_is_named(item, words):
+    with pytest.raises(ConfigError, match=words) as caught:
+        parse_overrides([item])
+    assert repr(item) in str(caught.value)
 
 
 def test_unknown_plant_backend_is_named(tmp_path):

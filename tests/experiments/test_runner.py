@@ -185,6 +185,28 @@ def test_cli_refuses_a_bad_config_with_exit_1_naming_the_key(tmp_path):
     assert not (tmp_path / "bad").exists()
 
 
+def test_cli_set_overrides_config_keys_with_toml_values(tmp_path):
+    args = ["run", str(TINY), "--out", str(tmp_path), "--workers", "0", "--no-report",
+            "--no-progress", "--set", "seeds=[0]", "--set", 'babbling.types=["natural"]',
+            "--set", "babbling.duration_s=3.0", "--set", 'plant.backend="compiled"']
+    rc = subprocess.run(cli(*args), capture_output=True, text=True, timeout=600)
+    assert rc.returncode == 0, rc.stderr
+    with ResultStore(tmp_path / "tiny") as st:
+        [row] = st.trials()
+        assert row.status == "done" and row.babbling == "natural"
+        assert row.metrics["c1.duration_s"] > 0
+        assert st.config()["babbling"]["duration_s"] == 3.0
+        assert st.config()["plant"]["backend"] == "compiled"
+
+
+def test_cli_set_that_is_not_toml_exits_1_naming_it(tmp_path):
+    rc = subprocess.run(cli("run", str(TINY), "--out", str(tmp_path), "--set",
+                            "plant.backend=compiled"), capture_output=True, text=True, timeout=120)
+    assert rc.returncode == 1
+    assert "--set 'plant.backend=compiled'" in rc.stderr and 'plant.backend="compiled"' in rc.stderr
+    assert not (tmp_path / "tiny").exists()
+
+
 def test_infeasible_trajectory_stops_a_local_batch_before_any_trial_runs(tmp_path):
     # the design runs after the worker processes have started (to overlap their imports), but
     # still before the first trial is handed out
