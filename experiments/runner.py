@@ -29,11 +29,12 @@ import sys
 import threading
 import time
 import traceback
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from importlib import metadata
 from multiprocessing.connection import Connection, wait
 from pathlib import Path
+from queue import SimpleQueue
 from typing import Any
 
 from tqdm import tqdm
@@ -407,9 +408,21 @@ def _die_with_parent(parent_pid: int) -> None:
 
 
 # -- Dask ---------------------------------------------------------------------------------------
+PROGRESS_TOPIC = "tendon-cosim-trial-phase"
+"""Dask event topic of the trials' phase reports: ``(trial_id, text)`` messages."""
+
+
 def dask_task(spec: TrialSpec, trajectory: Any) -> tuple[str, Any]:
-    """The function a Dask worker runs for one trial (single-threaded numerics)."""
-    return execute(spec, trajectory)
+    """The function a Dask worker runs for one trial (single-threaded numerics); its phase
+    reports go to the client as events on :data:`PROGRESS_TOPIC`."""
+    from distributed import get_worker
+
+    worker = get_worker()
+
+    def progress(text: str) -> None:
+        worker.log_event(PROGRESS_TOPIC, (spec.trial_id, text))
+
+    return execute(spec, trajectory, progress)
 
 
 def run_on_dask(
@@ -419,12 +432,15 @@ def run_on_dask(
 
     At most one task per worker thread is in flight, so that a trial which kills its worker
     takes no queued, innocent trial down with it (Dask counts every task a dead worker held).
+    Phase reports arrive as scheduler events and are passed on between completions.
     """
     from distributed import Client, as_completed
     from distributed.scheduler import KilledWorker
 
     queue = list(reversed(specs))
+    phases: SimpleQueue[tuple[str, str]] = SimpleQueue()
     with Client(address, timeout="30s") as client:
+        client.subscribe_topic(PROGRESS_TOPIC, lambda event: phases.put(tuple(event[1])))
         slots = max(1, sum(client.nthreads().values()))
         futures: dict[Any, TrialSpec] = {}
         running = as_completed()
@@ -439,11 +455,30 @@ def run_on_dask(
 
         while queue and len(futures) < slots:
             yield submit()
-        for fut in running:
-            spec = futures.pop(fut)
-            yield _dask_outcome(spec, fut, KilledWorker)
-            if queue:
-                yield submit()
+        while futures:
+            finished = running.next_batch(block=False)
+            yield from _phase_events(phases, futures.values())
+            if not finished:
+                time.sleep(DASK_POLL_S)
+            for fut in finished:
+                spec = futures.pop(fut)
+                yield _dask_outcome(spec, fut, KilledWorker)
+                if queue:
+                    yield submit()
+
+
+DASK_POLL_S = 0.1
+"""Seconds between looks at the Dask futures and phase events while none has finished."""
+
+
+def _phase_events(phases: SimpleQueue[tuple[str, str]], running: Iterable[TrialSpec]
+                  ) -> Iterator[Event]:
+    """The phase reports received so far, of trials still running (late ones are dropped)."""
+    live = {s.trial_id for s in running}
+    while not phases.empty():
+        trial_id, text = phases.get()
+        if trial_id in live:
+            yield Event("phase", trial_id, "dask", text=text)
 
 
 def _dask_outcome(spec: TrialSpec, fut: Any, killed: type[Exception]) -> Event:

@@ -119,6 +119,25 @@ def test_dask_cluster_on_loopback_runs_a_batch_with_the_same_metrics(serial, tmp
         assert ref[trial_id] == metrics
 
 
+def test_dask_trials_report_their_phases_to_the_runner(tmp_path):
+    from distributed import LocalCluster
+
+    from experiments.grid import expand
+    from experiments.runner import Designs, run_on_dask
+
+    specs = expand(tiny_config(seeds=[0], **{"babbling.types": ["natural"]}))
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=":0") as cluster:
+        events = list(run_on_dask(specs, Designs(specs), cluster.scheduler_address))
+    kinds = [e.kind for e in events]
+    assert kinds[0] == "started" and kinds[-1] == "done"
+    phases = [e.text for e in events if e.kind == "phase"]
+    assert {e.trial_id for e in events} == {specs[0].trial_id}
+    # the last report ("metrics") may reach the client after the result: not asserted
+    assert "babbling" in phases and "training" in phases
+    assert phases.index("babbling") < phases.index("training")
+
+
 def cli(*args: str) -> list[str]:
     return [sys.executable, "-c", "from experiments.cli import main; main()", *args]
 
