@@ -18,6 +18,8 @@ Layout of a config (every key but ``name`` has a default; see ``experiments/conf
     [plant]       mode = "monolithic" | "split", any other key: a BipedPlant parameter override
     [[conditions]] id, name, hip_height_m, time_limit_s (60), success_distance_m (0.40)
     [sweep]       "dotted.config.key" = [values, ...]   (e.g. "plant.tendon_stiffness")
+    [reference]   backend, trials, rtol, atol: re-run some trials on the other plant backend
+                  and check that every metric agrees (see :class:`ReferenceConfig`)
     [faults]      fault-injection hook FOR TESTING THE RUNNER ONLY (see :class:`FaultConfig`)
 
 Overrides (``load_config(path, overrides={"babbling.duration_s": 4})``) use the same dotted keys;
@@ -152,6 +154,20 @@ class PlantConfig(BaseModel):
         return {k: float(v) for k, v in sorted((self.model_extra or {}).items())}
 
 
+class ReferenceConfig(_Model):
+    """The twin check: ``trials`` of the batch's trials, spread evenly over the grid, run again
+    on the ``backend`` plant; every metric of the pair must agree within ``atol + rtol * |x|``.
+
+    It is what lets a batch run on the compiled twin and still answer for the Exudyn model:
+    the paper configs run 8 trials on the twin and one of them on Exudyn as well.
+    """
+
+    backend: Literal["exudyn", "compiled"] = "exudyn"
+    trials: int = Field(0, ge=0, le=10000)
+    rtol: float = Field(1e-6, gt=0.0, le=1.0)
+    atol: float = Field(1e-9, ge=0.0, le=1.0)
+
+
 class FaultSpec(_Model):
     """Make the trial of (babbling, seed) fail on purpose: raise, ``os.abort()`` or segfault."""
 
@@ -185,6 +201,7 @@ class ExperimentConfig(_Model):
     plant: PlantConfig = Field(default_factory=PlantConfig)
     conditions: tuple[ConditionConfig, ...] = Field(default_factory=paper_conditions)
     sweep: dict[str, tuple[Any, ...]] = Field(default_factory=dict)
+    reference: ReferenceConfig = Field(default_factory=ReferenceConfig)
     workers: int = Field(2, ge=0, le=1024)
     output_dir: str = "results"
     faults: FaultConfig = Field(default_factory=FaultConfig)
@@ -217,7 +234,8 @@ class ExperimentConfig(_Model):
         for key, values in v.items():
             if not values:
                 raise ValueError(f"sweep '{key}' has no values")
-            if key.split(".")[0] in ("name", "sweep", "faults", "workers", "output_dir", "seeds"):
+            if key.split(".")[0] in ("name", "sweep", "faults", "workers", "output_dir", "seeds",
+                                     "reference"):
                 raise ValueError(f"sweep '{key}': this key cannot be swept")
         return v
 
@@ -302,6 +320,7 @@ def validate_config(
         raise ConfigError(f"{origin}: key 'parameter_file': no such file {cfg.parameter_file}")
     _check_dataclass_sections(cfg, origin)
     _check_sweep_points(cfg, raw, origin)
+    _check_reference(cfg, origin)
     return cfg
 
 
@@ -403,6 +422,17 @@ def build_dataclass(section: str, table: dict[str, Any], origin: str = "<config>
         return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in table.items()})
     except (TypeError, ValueError) as exc:
         raise ConfigError(f"{origin}: key '{section}': {exc}") from None
+
+
+def _check_reference(cfg: ExperimentConfig, origin: str) -> None:
+    """A twin check needs the other backend than the plant's, at every sweep point."""
+    if not cfg.reference.trials:
+        return
+    backends = set(cfg.sweep.get("plant.backend", ())) or {cfg.plant.backend}
+    if cfg.reference.backend in backends:
+        raise ConfigError(
+            f"{origin}: key 'reference.backend': {cfg.reference.backend!r} is the plant's own "
+            "backend (plant.backend); the check needs the other one, or reference.trials = 0")
 
 
 def _check_sweep_points(cfg: ExperimentConfig, raw: dict[str, Any], origin: str) -> None:

@@ -1,4 +1,5 @@
-"""A batch config expanded into trials: babbling type x seed x sweep point.
+"""A batch config expanded into trials: babbling type x seed x sweep point, and the reference
+trials of the twin check (``[reference]``): some of those trials again, on the other plant backend.
 
 Conditions are NOT a grid axis: they run inside a trial, because one trial's babbling and its
 two trained maps are shared by all of its conditions (the paper tracks each condition with the
@@ -38,6 +39,8 @@ class TrialSpec:
     config_hash: str
     parameter_sha256: str = ""
     """SHA-256 of the parameter file when the grid was expanded (checked when the trial runs)."""
+    reference_of: str | None = None
+    """For a reference trial: the id of the trial it repeats on the reference backend."""
 
     @property
     def fault(self) -> str | None:
@@ -46,7 +49,8 @@ class TrialSpec:
 
 
 def expand(cfg: ExperimentConfig) -> list[TrialSpec]:
-    """All trials of a batch, in a stable order: sweep point, then babbling type, then seed."""
+    """All trials of a batch, in a stable order: sweep point, then babbling type, then seed;
+    the reference trials follow."""
     base = cfg.model_dump(mode="json")
     base.pop("sweep")
     keys = sorted(cfg.sweep)
@@ -73,7 +77,40 @@ def expand(cfg: ExperimentConfig) -> list[TrialSpec]:
                         parameter_sha256=param_sha,
                     )
                 )
-    return specs
+    return specs + _reference_specs(cfg, base, specs, param_sha)
+
+
+def reference_picks(n_trials: int, wanted: int) -> list[int]:
+    """Grid positions of the trials the twin check repeats: ``wanted`` of ``n_trials`` (all at
+    most), evenly spaced from the first, so that a sweep gets one per point where it can."""
+    wanted = min(wanted, n_trials)
+    return [i * n_trials // wanted for i in range(wanted)]
+
+
+def _reference_specs(
+    cfg: ExperimentConfig, base: dict[str, Any], specs: list[TrialSpec], param_sha: str
+) -> list[TrialSpec]:
+    backend = cfg.reference.backend
+    out = []
+    for pick in reference_picks(len(specs), cfg.reference.trials):
+        main = specs[pick]
+        point = {**main.sweep, "plant.backend": backend}
+        trial_cfg = _trial_config(cfg, base, point, main.babbling, main.seed)
+        h = trial_hash(trial_cfg, param_sha)
+        out.append(
+            TrialSpec(
+                trial_id=f"{main.trial_id.rsplit('_', 1)[0]}_ref{backend}_{h[:10]}",
+                index=len(specs) + len(out),
+                babbling=main.babbling,
+                seed=main.seed,
+                sweep=main.sweep,
+                config=trial_cfg,
+                config_hash=h,
+                parameter_sha256=param_sha,
+                reference_of=main.trial_id,
+            )
+        )
+    return out
 
 
 def trial_hash(trial_cfg: ExperimentConfig, parameter_sha256: str) -> str:
@@ -89,7 +126,7 @@ def trial_hash(trial_cfg: ExperimentConfig, parameter_sha256: str) -> str:
 def _trial_config(
     cfg: ExperimentConfig, base: dict[str, Any], point: dict[str, Any], babbling: str, seed: int
 ) -> ExperimentConfig:
-    raw = {**base, "seeds": [seed]}
+    raw = {**base, "seeds": [seed], "reference": {}}  # a trial checks nothing itself
     raw["babbling"] = {**base["babbling"], "types": [babbling]}
     raw["faults"] = {
         "trials": [

@@ -23,6 +23,7 @@ import numpy as np
 from cosim.parameters import load_parameters
 from experiments import figures, paper_reference
 from experiments.metrics.statistics import Interval, mean_interval
+from experiments.reference_check import ReferenceCheck
 from experiments.store import ResultStore, TrialRow
 from experiments.summary import GroupSummary, RunSummary, summarise_run
 
@@ -74,6 +75,7 @@ class _Sections:
     def build(self) -> None:
         try:
             self._header()
+            self._reference_check()
             self._headline_table()
             self._example_figures()
             for point, groups in _by_sweep_point(self.s.groups):
@@ -114,6 +116,10 @@ class _Sections:
                 else ""
             )
         )
+
+    def _reference_check(self) -> None:
+        if self.s.reference is not None:
+            self.parts.append(_reference_section(self.s.reference))
 
     def _headline_table(self) -> None:
         for point, groups in _by_sweep_point(self.s.groups):
@@ -326,6 +332,32 @@ def _condition_table(groups: list[GroupSummary], names: dict[int, str]) -> str:
     spreads = "; ".join(f"{g.babbling}: {_interval(g.spread)}" for g in groups)
     note = f"<p>Spread, mean [95 % CI] over legs and trials: {spreads}</p>"
     return f"<table>{head}{''.join(rows)}</table>{note}"
+
+
+def _reference_section(check: ReferenceCheck) -> str:
+    """The twin check: each reference pair, how many metrics agree and the largest difference."""
+    head = ("<tr><th>trial</th><th>plant</th><th>reference trial</th><th>reference plant</th>"
+            "<th>metrics compared</th><th>largest difference</th><th>verdict</th></tr>")
+    rows = []
+    for p in check.pairs:
+        w = p.worst
+        worst = (f"{w.difference:.3g} in {html.escape(w.key)} ({html.escape(repr(w.value))} "
+                 f"against {html.escape(repr(w.reference))})" if w is not None else "")
+        verdict = {"agree": "agree", "differ": f"<b>differ in {len(p.mismatches)}</b>",
+                   "unfinished": "<b>not finished</b>"}[p.status]
+        cells = [f"<code>{html.escape(p.trial_id)}</code>", html.escape(p.backend),
+                 f"<code>{html.escape(p.reference_id)}</code>", html.escape(p.reference_backend),
+                 str(p.compared), worst, verdict]
+        rows.append("<tr>" + "".join(f"<td>{x}</td>" for x in cells) + "</tr>")
+    verdict = ("Every metric agrees" if check.ok else "<b>The check failed</b>: the results "
+               "below are not vouched for by the reference plant")
+    return (
+        "<h2>Reference check</h2>"
+        "<p>Trials run again on the other plant backend (the same equations, integrated by "
+        f"Exudyn or by the compiled twin). {verdict} within {check.atol:g} + {check.rtol:g} "
+        "x |value| (SI units). The reference trials are not counted in the results below.</p>"
+        f"<table>{head}{''.join(rows)}</table>"
+    )
 
 
 def _dfa_test_table(groups: list[GroupSummary]) -> str:

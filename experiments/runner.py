@@ -42,6 +42,7 @@ from tqdm import tqdm
 from experiments.config import ExperimentConfig
 from experiments.grid import TrialSpec, expand
 from experiments.protocol import TrialResult, design, preload, run_trial
+from experiments.reference_check import ReferenceCheck, check_run
 from experiments.store import ResultStore
 
 PACKAGES = ("tendon-cosim", "numpy", "scipy", "torch", "exudyn", "casadi", "fmpy", "pydantic")
@@ -57,6 +58,8 @@ class BatchSummary:
     skipped: int
     counts: dict[str, int]
     wall_s: float
+    reference: ReferenceCheck | None = None
+    """The twin check's verdict (None when the config has no ``[reference]`` trials)."""
 
     @property
     def failed(self) -> int:
@@ -106,16 +109,18 @@ def run_batch(
             store.register(_row(s) for s in specs)
             store.requeue(failed=retry_failed)
             status = {r.trial_id: r.status for r in store.trials()}
-            todo = [s for s in specs if status[s.trial_id] == "pending"]
+            todo = longest_first([s for s in specs if status[s.trial_id] == "pending"])
             n_workers = cfg.workers if workers is None else workers
             backend = _backend(n_workers, dask_address)
             events = backend(todo, Designs(todo))
             _drive(store, events, len(specs), len(specs) - len(todo), show_progress)
             counts = store.counts()
+            reference = check_run(store.trials(), cfg.reference.rtol, cfg.reference.atol)
     finally:
         store.close()
     return BatchSummary(
-        run_dir, len(specs), len(todo), len(specs) - len(todo), counts, time.perf_counter() - t0
+        run_dir, len(specs), len(todo), len(specs) - len(todo), counts,
+        time.perf_counter() - t0, reference,
     )
 
 
@@ -128,7 +133,26 @@ def _row(s: TrialSpec) -> dict[str, Any]:
         "babbling": s.babbling,
         "sweep": s.sweep,
         "config": s.config.model_dump(mode="json"),
+        "reference_of": s.reference_of,
     }
+
+
+RELATIVE_COST = {"exudyn": 19.0, "compiled": 1.0}
+"""CPU time per simulated second of each plant backend, relative to the compiled one (real-time
+factors 12 and 231 in ``benchmarks/plant_rtf.py``)."""
+
+
+def longest_first(specs: list[TrialSpec]) -> list[TrialSpec]:
+    """The trials in order of falling expected cost (grid order among equals), so that a pool
+    does not end on one long trial while the other workers idle: a batch on the compiled plant
+    with one Exudyn reference trial runs that trial first. Results do not depend on the order."""
+
+    def cost(spec: TrialSpec) -> float:
+        cfg = spec.config
+        simulated = cfg.babbling.duration_s + sum(c.time_limit_s for c in cfg.conditions)
+        return RELATIVE_COST[cfg.plant.backend] * simulated
+
+    return sorted(specs, key=lambda spec: -cost(spec))
 
 
 def _trajectory_key(spec: TrialSpec) -> str:

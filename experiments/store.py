@@ -12,7 +12,9 @@ Layout of a run directory (``RUN_DIR = <output_dir>/<run name>``)::
 config), ``versions`` (JSON, package versions of the run that computed it), ``status``
 (``pending`` -> ``running`` -> ``done`` | ``failed``), ``error`` (text), ``metrics`` (JSON; NaN
 stored as null), ``durations`` (JSON, seconds per phase), ``attempts``, ``worker``, and the
-``created_at`` / ``started_at`` / ``finished_at`` UTC timestamps.
+``created_at`` / ``started_at`` / ``finished_at`` UTC timestamps, and ``reference_of`` (the id of
+the trial a reference trial repeats on the other plant backend; NULL for the others). A schema 1
+database (before ``reference_of``) gains the column when a runner opens it.
 
 Consistency: every change is one transaction; a trial's .npz is written to a temporary file and
 renamed into place BEFORE its row is marked ``done``, so a ``done`` row always has its series. A
@@ -42,7 +44,7 @@ import numpy as np
 from cosim.errors import StoreError
 from cosim.temp_files import temp_beside
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 DB_NAME = "results.sqlite"
 STATUSES = ("pending", "running", "done", "failed")
 
@@ -65,7 +67,8 @@ CREATE TABLE IF NOT EXISTS trials (
     worker TEXT,
     created_at TEXT NOT NULL,
     started_at TEXT,
-    finished_at TEXT
+    finished_at TEXT,
+    reference_of TEXT
 );
 CREATE INDEX IF NOT EXISTS trials_status ON trials (status);
 """
@@ -92,6 +95,7 @@ class TrialRow:
     created_at: str
     started_at: str | None
     finished_at: str | None
+    reference_of: str | None = None
 
 
 class ResultStore:
@@ -184,7 +188,8 @@ class ResultStore:
     def register(self, trials: Iterable[dict[str, Any]]) -> int:
         """Add pending rows for trials not in the table yet; returns how many were added.
 
-        Each trial is a mapping with trial_id, index, config_hash, seed, babbling, sweep, config.
+        Each trial is a mapping with trial_id, index, config_hash, seed, babbling, sweep, config
+        and optionally reference_of.
         """
         now = _now()
         rows = [
@@ -196,6 +201,7 @@ class ResultStore:
                 t["babbling"],
                 _dumps(t["sweep"]),
                 _dumps(t["config"]),
+                t.get("reference_of"),
                 now,
             )
             for t in trials
@@ -204,7 +210,8 @@ class ResultStore:
             before = c.total_changes
             c.executemany(
                 "INSERT OR IGNORE INTO trials (trial_id, idx, config_hash, seed, babbling, sweep,"
-                " config, status, created_at) VALUES (?, ?, ?, ?, ?, ?, ?, 'pending', ?)",
+                " config, reference_of, status, created_at)"
+                " VALUES (?, ?, ?, ?, ?, ?, ?, ?, 'pending', ?)",
                 rows,
             )
             return c.total_changes - before
@@ -321,15 +328,24 @@ class ResultStore:
             row = self._conn.execute("SELECT value FROM meta WHERE key='schema_version'").fetchone()
         except sqlite3.DatabaseError as exc:
             raise StoreError(f"{self.db_path}: not a results database ({exc})") from None
-        if row is None and create:
+        found = None if row is None else row["value"]
+        if found is None and create:
             with self.transaction() as c:
                 c.execute(
                     "INSERT OR IGNORE INTO meta VALUES ('schema_version', ?)",
                     (str(SCHEMA_VERSION),),
                 )
-        elif row is None or int(row["value"]) != SCHEMA_VERSION:
-            found = None if row is None else row["value"]
+        elif found == "1":  # readable as it is (no reference trials); a runner migrates it
+            if create:
+                self._migrate_from_1()
+        elif found != str(SCHEMA_VERSION):
             raise StoreError(f"{self.db_path}: schema version {found}, expected {SCHEMA_VERSION}")
+
+    def _migrate_from_1(self) -> None:
+        """Schema 1 -> 2: the ``reference_of`` column (NULL: schema 1 had no reference trials)."""
+        with self.transaction() as c:
+            c.execute("ALTER TABLE trials ADD COLUMN reference_of TEXT")
+            c.execute("UPDATE meta SET value=? WHERE key='schema_version'", (str(SCHEMA_VERSION),))
 
 
 def _row(r: sqlite3.Row) -> TrialRow:
@@ -351,6 +367,7 @@ def _row(r: sqlite3.Row) -> TrialRow:
         created_at=r["created_at"],
         started_at=r["started_at"],
         finished_at=r["finished_at"],
+        reference_of=r["reference_of"] if "reference_of" in r.keys() else None,
     )
 
 

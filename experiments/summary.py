@@ -4,7 +4,9 @@ Reads the flat metric keys the protocol stores per trial (``spread_l``, ``c2.suc
 ``c2.speed_m_s``, ``c2.max_displacement_m``, ``c2.dfa_alpha_l``, ``c2.rmse_q_hip_l``,
 ``c2.foot_rmse_l``, ``c2.path_deviation_l``, ...; ``None`` when undefined) and turns them into
 success rates with Wilson intervals, mean speeds / spreads / alphas with t intervals, and Welch
-tests of the DFA alpha change between conditions, as the paper compares them.
+tests of the DFA alpha change between conditions, as the paper compares them. Reference trials
+(the twin check's repeats on the other plant backend) are kept out of the groups: their verdict is
+the summary's ``reference``.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from cosim.errors import ReportError, StoreError
+from experiments.config import ReferenceConfig
 from experiments.metrics.statistics import (
     Interval,
     TestResult,
@@ -24,6 +27,7 @@ from experiments.metrics.statistics import (
     mean_interval,
     wilson_interval,
 )
+from experiments.reference_check import ReferenceCheck, check_run
 from experiments.store import ResultStore, TrialRow
 
 LEGS = ("l", "r")
@@ -80,6 +84,8 @@ class RunSummary:
     groups: list[GroupSummary]
     failed: list[tuple[str, str]]
     rows: list[TrialRow]
+    """The finished trials of the study (reference trials left out)."""
+    reference: ReferenceCheck | None = None
 
 
 def summarise_run(run_dir: str | Path) -> RunSummary:
@@ -92,10 +98,11 @@ def summarise_run(run_dir: str | Path) -> RunSummary:
     except StoreError as exc:
         raise ReportError(f"{run_dir}: no results to report ({exc})") from None
     with store:
-        rows = store.trials(status="done")
+        everything = store.trials()
         counts = store.counts()
-        failed = [(r.trial_id, r.error or "") for r in store.trials(status="failed")]
         config = _config_or_empty(store)
+    rows = [r for r in everything if r.status == "done" and r.reference_of is None]
+    failed = [(r.trial_id, r.error or "") for r in everything if r.status == "failed"]
     if not rows:
         first = f"; first failure: {_last_line(failed[0][1])}" if failed else ""
         raise ReportError(
@@ -114,7 +121,14 @@ def summarise_run(run_dir: str | Path) -> RunSummary:
         groups=groups,
         failed=failed,
         rows=rows,
+        reference=reference_check_of(everything, config),
     )
+
+
+def reference_check_of(rows: Sequence[TrialRow], config: dict[str, Any]) -> ReferenceCheck | None:
+    """The twin check of a run's rows with the tolerances of its config (None: no reference)."""
+    ref = ReferenceConfig.model_validate(config.get("reference") or {})
+    return check_run(rows, rtol=ref.rtol, atol=ref.atol)
 
 
 def condition_ids(rows: Sequence[TrialRow]) -> list[int]:

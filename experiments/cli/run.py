@@ -3,7 +3,9 @@ its report.
 
 Exit status: 0 when every trial is done; 1 for a bad config or an unusable run directory
 (nothing is run); 3 when the batch finished but some trials failed (their errors are in the
-database and the report; ``--allow-failures`` turns this into 0); 130 when interrupted.
+database and the report; ``--allow-failures`` turns this into 0); 4 when the reference check
+failed (a trial and its re-run on the other plant backend disagree; see the report); 130 when
+interrupted.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import click
 from experiments.config import load_config, parse_overrides
 
 EXIT_FAILED_TRIALS = 3
+EXIT_REFERENCE_MISMATCH = 4
 
 
 @click.command("run")
@@ -90,6 +93,8 @@ def run(
         f"({summary.ran} run now, {summary.skipped} already finished) "
         f"in {summary.wall_s:.1f} s"
     )
+    if summary.reference is not None:
+        click.echo(summary.reference.describe(), err=not summary.reference.ok)
     if not no_report:
         click.echo(f"report: {_report(summary.run_dir)}")
     if summary.failed and not allow_failures:
@@ -99,6 +104,8 @@ def run(
             err=True,
         )
         sys.exit(EXIT_FAILED_TRIALS)
+    if summary.reference is not None and not summary.reference.ok:
+        sys.exit(EXIT_REFERENCE_MISMATCH)
 
 
 def _report(run_dir: Path) -> Path:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from cosim.parameters import load_parameters
 from experiments.config import validate_config
-from experiments.grid import expand
+from experiments.grid import expand, reference_picks
 
 
 def config(**extra):
@@ -57,3 +57,28 @@ def test_fault_hook_selects_one_trial():
     specs = expand(config(faults={"trials": [{"babbling": "natural", "seed": 2, "kind": "raise"}]}))
     assert [(s.babbling, s.seed) for s in specs if s.fault] == [("natural", 2)]
     assert [s.fault for s in specs if s.fault] == ["raise"]
+
+
+def test_reference_trials_repeat_evenly_spaced_trials_on_the_other_backend():
+    cfg = config(plant={"backend": "compiled"}, reference={"trials": 2},
+                 sweep={"plant.tendon_stiffness": [1e3, 1e4]})
+    specs = expand(cfg)
+    main, refs = specs[:12], specs[12:]
+    assert [reference_picks(12, 2), len(refs)] == [[0, 6], 2]
+    for ref, pick in zip(refs, (main[0], main[6]), strict=True):
+        assert ref.reference_of == pick.trial_id and ref.config.plant.backend == "exudyn"
+        assert (ref.babbling, ref.seed, ref.sweep) == (pick.babbling, pick.seed, pick.sweep)
+        assert ref.config.plant.overrides() == pick.config.plant.overrides()
+        assert ref.config.reference.trials == 0 and "refexudyn" in ref.trial_id
+    assert all(s.reference_of is None for s in main)
+    assert [s.index for s in specs] == list(range(14))
+
+
+def test_reference_picks_are_capped_at_the_number_of_trials():
+    assert reference_picks(3, 10) == [0, 1, 2]
+
+
+def test_trial_hashes_do_not_depend_on_the_reference_settings():
+    plain = expand(config(plant={"backend": "compiled"}))
+    checked = expand(config(plant={"backend": "compiled"}, reference={"trials": 1, "rtol": 1e-3}))
+    assert [s.config_hash for s in plain] == [s.config_hash for s in checked[: len(plain)]]

@@ -3,6 +3,7 @@ crashes and errors recorded per trial, kill-and-resume through the CLI, determin
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import sqlite3
@@ -15,8 +16,10 @@ import psutil
 import pytest
 
 from cosim.errors import TrajectoryInfeasibleError
-from experiments.runner import run_batch
+from experiments.grid import expand
+from experiments.runner import longest_first, run_batch
 from experiments.store import ResultStore
+from experiments.summary import summarise_run
 
 from .conftest import TINY, tiny_config
 
@@ -249,3 +252,51 @@ def test_trial_whose_plant_diverges_is_recorded_with_the_step_error(tmp_path):
         [row] = st.trials(status="failed")
     assert row.error.startswith("StepError: unit 'plant'")
     assert row.sweep == {"plant.tendon_stiffness": 1e10}
+
+
+def test_longest_first_hands_out_the_exudyn_reference_trial_before_the_compiled_ones():
+    specs = expand(tiny_config(**{"plant.backend": "compiled", "reference.trials": 1}))
+    order = longest_first(specs)
+    assert order[0].reference_of == specs[0].trial_id
+    assert [s.index for s in order[1:]] == list(range(len(specs) - 1))
+
+
+@pytest.fixture(scope="module")
+def checked(tmp_path_factory):
+    """Seed 0 of both babbling types on the compiled twin, naive seed 0 again on Exudyn."""
+    cfg = tiny_config(seeds=[0], **{"plant.backend": "compiled", "reference.trials": 1})
+    return run_batch(cfg, workers=2, out=tmp_path_factory.mktemp("checked"), show_progress=False)
+
+
+def test_batch_on_the_compiled_twin_agrees_with_its_exudyn_reference_trial(checked):
+    assert checked.counts["done"] == 3
+    [pair] = checked.reference.pairs
+    assert checked.reference.ok and pair.compared >= 40
+    assert (pair.backend, pair.reference_backend) == ("compiled", "exudyn")
+    assert checked.reference.worst().difference < 1e-9
+
+
+def test_reference_trial_is_left_out_of_the_run_summary(checked):
+    summary = summarise_run(checked.run_dir)
+    [pair] = summary.reference.pairs
+    ids = sorted(t for g in summary.groups for t in g.trial_ids)
+    assert pair.reference_id not in ids and len(ids) == 2 and pair.trial_id in ids
+
+
+def test_cli_exits_4_naming_the_metric_when_a_trial_and_its_reference_disagree(tmp_path):
+    args = cli("run", str(TINY), "--out", str(tmp_path), "--workers", "1", "--no-report",
+               "--no-progress", "--set", "seeds=[0]", "--set", 'babbling.types=["naive"]',
+               "--set", 'plant.backend="compiled"', "--set", "reference.trials=1")
+    first = subprocess.run(args, capture_output=True, text=True, timeout=600)
+    assert first.returncode == 0, first.stderr
+    assert "reference check: 1 of 1 trial(s) re-run on the exudyn plant agree" in first.stdout
+    db = sqlite3.connect(tmp_path / "tiny" / "results.sqlite")
+    with db:  # as if the reference plant had given another spread
+        [(trial_id, text)] = db.execute(
+            "SELECT trial_id, metrics FROM trials WHERE reference_of IS NOT NULL").fetchall()
+        metrics = {**json.loads(text), "spread_l": 0.5}
+        db.execute("UPDATE trials SET metrics=? WHERE trial_id=?", (json.dumps(metrics), trial_id))
+    db.close()
+    again = subprocess.run(args, capture_output=True, text=True, timeout=600)
+    assert again.returncode == 4, again.stderr
+    assert "reference check: 0 of 1" in again.stderr and "most in spread_l" in again.stderr

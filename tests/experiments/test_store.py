@@ -97,3 +97,38 @@ def test_reading_a_directory_without_database_names_it(tmp_path):
     with pytest.raises(StoreError, match="no time-series file"):
         st = ResultStore(tmp_path / "r", create=True)
         st.load_series("nope")
+
+
+def test_reference_row_keeps_the_trial_it_repeats(store):
+    store.register([{**trial(2), "trial_id": "t0_ref", "reference_of": "t0"}])
+    rows = {r.trial_id: r.reference_of for r in store.trials()}
+    assert rows == {"t0": None, "t1": None, "t0_ref": "t0"}
+
+
+def schema_1_database(run_dir):
+    """A results database as schema 1 wrote it: no reference_of column."""
+    run_dir.mkdir()
+    conn = sqlite3.connect(run_dir / "results.sqlite")
+    conn.executescript(
+        "CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);"
+        "INSERT INTO meta VALUES ('schema_version', '1');"
+        "CREATE TABLE trials (trial_id TEXT PRIMARY KEY, idx INTEGER NOT NULL, config_hash TEXT"
+        " NOT NULL, seed INTEGER NOT NULL, babbling TEXT NOT NULL, sweep TEXT NOT NULL, config"
+        " TEXT NOT NULL, versions TEXT, status TEXT NOT NULL, error TEXT, metrics TEXT,"
+        " durations TEXT, attempts INTEGER NOT NULL DEFAULT 0, worker TEXT, created_at TEXT NOT"
+        " NULL, started_at TEXT, finished_at TEXT);"
+        "INSERT INTO trials (trial_id, idx, config_hash, seed, babbling, sweep, config, status,"
+        " created_at) VALUES ('old', 0, 'h', 0, 'naive', '{}', '{}', 'pending', 'then');")
+    conn.commit()
+    conn.close()
+
+
+def test_schema_1_database_is_read_as_it_is_and_migrated_by_a_runner(tmp_path):
+    schema_1_database(tmp_path / "run")
+    with ResultStore(tmp_path / "run") as reader:
+        assert [(r.trial_id, r.reference_of) for r in reader.trials()] == [("old", None)]
+    with ResultStore(tmp_path / "run", create=True) as writer:
+        writer.register([{**trial(1), "reference_of": "old"}])
+        assert [r.reference_of for r in writer.trials()] == [None, "old"]
+    conn = sqlite3.connect(tmp_path / "run" / "results.sqlite")
+    assert conn.execute("SELECT value FROM meta WHERE key='schema_version'").fetchone() == ("2",)
