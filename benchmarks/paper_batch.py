@@ -6,7 +6,9 @@ largest RSS any worker process reached (sampled every 0.1 s with psutil). The tw
 identical metrics (determinism), which is checked and printed. ``--json`` prints one JSON object
 on the last line: ``wall_s_1_worker``, ``wall_s_2_workers``, ``speedup``, ``peak_worker_rss_mb``,
 plus ``trials``, ``metrics_identical``, ``sim_steps``, ``steps_per_s_per_worker``, the mean
-seconds per trial phase, and the load average (the machine may be shared: read the ratio).
+seconds per trial phase, the trials per plant backend and the reference check's verdict
+(``paper.toml`` runs on the compiled twin with one trial repeated on Exudyn), and the load
+average (the machine may be shared: read the ratio).
 With ``--repeats N`` the 1- and 2-worker runs alternate N times and the fastest of each is
 reported (all wall times are listed too); every run must give the same metrics.
 Targets (issue #5): <= 60 s on 2 workers, speed-up >= 1.7, peak worker RSS <= 1.5 GiB.
@@ -71,6 +73,10 @@ def timed_run(cfg: ExperimentConfig, workers: int, out: Path) -> tuple[dict[str,
     with ResultStore(summary.run_dir) as st:
         rows = st.trials()
         metrics = {r.trial_id: r.metrics for r in rows if r.status == "done"}
+        backends: dict[str, int] = {}
+        for r in rows:
+            name = r.config["plant"]["backend"]
+            backends[name] = backends.get(name, 0) + 1
         phases: dict[str, list[float]] = {}
         for r in rows:
             for name, seconds in r.durations.items():
@@ -80,8 +86,15 @@ def timed_run(cfg: ExperimentConfig, workers: int, out: Path) -> tuple[dict[str,
         steps += sum(round(cfg.babbling.duration_s / cfg.control_step_s)
                      for r in rows if r.status == "done")
     mean_phase = {k: round(sum(v) / len(v), 2) for k, v in phases.items()}
+    check = summary.reference
+    worst = check.worst() if check is not None else None
+    reference = None if check is None else {
+        "ok": check.ok, "pairs": len(check.pairs),
+        "largest_difference": worst.difference if worst else None,
+        "metric": worst.key if worst else None}
     return {"wall_s": summary.wall_s, "counts": summary.counts, "metrics": metrics,
-            "steps": steps, "phases": mean_phase}, rss.peak
+            "steps": steps, "phases": mean_phase, "backends": backends,
+            "reference": reference}, rss.peak
 
 
 def warm_up(cfg: ExperimentConfig, config: Path, overrides: dict[str, Any], out: Path) -> float:
@@ -121,6 +134,8 @@ def main() -> None:
         "speedup": round(one["wall_s"] / two["wall_s"], 3),
         "peak_worker_rss_mb": round(rss / 2**20, 1),
         "metrics_identical": identical,
+        "trials_per_backend": one["backends"],
+        "reference_check": one["reference"],
         "repeats": args.repeats, "all_walls_s": {"1_worker": walls[1], "2_workers": walls[2]},
         "sim_steps": one["steps"],
         "steps_per_s_per_worker": round(one["steps"] / one["wall_s"], 1),

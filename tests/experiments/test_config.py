@@ -153,3 +153,33 @@ def test_plant_backend_reaches_the_plant_and_defaults_to_exudyn(tmp_path):
     compiled = load_config(write(tmp_path, 'name = "x"\n[plant]\nbackend = "compiled"\n'))
     assert make_plant(default, params).get("backend") == "exudyn"
     assert make_plant(compiled, params).get("backend") == "compiled"
+
+
+@pytest.mark.parametrize(
+    "name", ["paper.toml", "paper_n20.toml", "compliance_sweep.toml", "drive_voltage_sweep.toml"])
+def test_shipped_configs_on_the_compiled_twin_repeat_a_trial_of_each_sweep_point_on_exudyn(name):
+    from experiments.grid import expand
+
+    cfg = load_config(CONFIGS / name)
+    assert cfg.plant.backend == "compiled" and cfg.reference.backend == "exudyn"
+    refs = [s for s in expand(cfg) if s.reference_of is not None]
+    points = {repr(sorted(s.sweep.items())) for s in expand(cfg)}
+    assert {repr(sorted(s.sweep.items())) for s in refs} == points
+
+
+def test_reference_on_the_plants_own_backend_is_refused_naming_the_key(tmp_path):
+    path = write(tmp_path, 'name = "x"\n[reference]\ntrials = 1\nbackend = "exudyn"\n')
+    with pytest.raises(ConfigError, match=r"key 'reference\.backend'.*plant's own backend"):
+        load_config(path)
+
+
+def test_reference_tolerance_out_of_range_is_named(tmp_path):
+    path = write(tmp_path, 'name = "x"\n[plant]\nbackend = "compiled"\n[reference]\nrtol = 0\n')
+    with pytest.raises(ConfigError, match=r"key 'reference\.rtol'"):
+        load_config(path)
+
+
+def test_all_exudyn_paper_batch_is_one_override_pair_away():
+    cfg = load_config(CONFIGS / "paper.toml",
+                      {"plant.backend": "exudyn", "reference.trials": 0})
+    assert cfg.plant.backend == "exudyn" and cfg.reference.trials == 0
