@@ -58,7 +58,8 @@ FaultKind = Literal["raise", "abort", "segfault"]
 # Bumped when the protocol changes what a trial computes, so old results are not reused.
 # 2: the plant starts resting on its feet where the start pose reaches below the ground, and the
 #    right leg lags the left by the phase offset (both changed Condition 2/3 results).
-PROTOCOL_VERSION = 2
+# 3: gait metrics per condition (cycles that advance the hip, stance shares, "stepped").
+PROTOCOL_VERSION = 3
 
 # Keys set by the protocol itself, never by a plant override or a sweep.
 RESERVED_PLANT_KEYS = ("hip_height",)

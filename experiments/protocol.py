@@ -9,8 +9,9 @@
 3. Tracking: ``TrackingUnit`` -> a fresh ``BipedPlant`` per condition (same initial state,
    the condition's hip height), for the condition's time limit or until the hip has travelled
    the success distance.
-4. Metrics from ``experiments.metrics``: spread per leg, success / time / speed, DFA alpha of the
-   foot-hip distance per leg, joint and foot tracking errors per leg.
+4. Metrics from ``experiments.metrics``: spread per leg, success / time / speed, the gait (cycles
+   that advanced the hip, stance shares; ``stepped``: a success made by stepping, not one push),
+   DFA alpha of the foot-hip distance per leg, joint and foot tracking errors per leg.
 
 Seeds: ``SeedSequence(seed)`` spawns one child per stage (the babbler's seed, each leg's map),
 so a trial depends only on its seed and config, never on which process runs it or when.
@@ -24,7 +25,7 @@ import hashlib
 import os
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
@@ -293,6 +294,10 @@ def trial_metrics(
         out[f"c{cid}.speed_m_s"] = walk.speed_m_s
         out[f"c{cid}.max_displacement_m"] = walk.max_displacement_m
         out[f"c{cid}.duration_s"] = float(track["time"][-1] - track["time"][0])
+        gait = m.gait_summary(track["time"], track["plant.hip_x"], track["plant.contact_fn_l"],
+                              track["plant.contact_fn_r"], trajectory.period_s)
+        out.update({f"c{cid}.gait_{k}": v for k, v in asdict(gait).items()})
+        out[f"c{cid}.stepped"] = bool(walk.success and gait.stepping)
         for leg in LEGS:
             foot = _foot(track, leg)
             q_des, foot_des = desired_for_leg(track, trajectory, leg)

@@ -311,7 +311,8 @@ def _our_values(group: GroupSummary | None, rows: dict[str, TrialRow]) -> list[s
 
 def _condition_table(groups: list[GroupSummary], names: dict[int, str]) -> str:
     head = (
-        "<tr><th>babbling</th><th>condition</th><th>success</th><th>speed, cm/s</th>"
+        "<tr><th>babbling</th><th>condition</th><th>success</th><th>successes by stepping</th>"
+        "<th>speed, cm/s</th>"
         "<th>DFA alpha</th><th>RMSE hip, knee (rad)</th><th>foot RMSE, mm</th>"
         "<th>path deviation, mm</th></tr>"
     )
@@ -322,6 +323,7 @@ def _condition_table(groups: list[GroupSummary], names: dict[int, str]) -> str:
                 g.babbling,
                 f"{cid}: {html.escape(names.get(cid, ''))}",
                 _rate(c.success_rate),
+                f"{c.stepped} of {c.successes}",
                 _interval(c.speed, 100.0),
                 _interval(c.alpha),
                 f"{_mean_str(c.rmse_q_hip_rad, 1.0)}, {_mean_str(c.rmse_q_knee_rad, 1.0)}",

@@ -15,6 +15,8 @@ that raises or diverges is recorded with its error; the batch goes on. Rerunning
 ``done`` and ``failed`` trials (``retry_failed`` runs the failed ones again) and re-runs trials
 left ``running`` by a runner that was killed. Results do not depend on the backend or the
 number of workers: every random stream is seeded from the trial seed and torch uses 1 thread.
+Trials are handed out slowest first (:func:`longest_first`), and at the end the reference check
+compares each reference trial with the trial it repeats (``experiments.reference_check``).
 """
 
 from __future__ import annotations

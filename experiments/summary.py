@@ -46,6 +46,8 @@ class ConditionSummary:
     condition_id: int
     trials: int
     successes: int
+    stepped: int
+    """Successes made by stepping (travel spread over the path's cycles, not one push)."""
     success_rate: Interval
     speeds_m_s: list[float]
     speed: Interval | None
@@ -176,6 +178,7 @@ def _condition(cid: int, rows: list[TrialRow]) -> ConditionSummary:
         condition_id=cid,
         trials=len(judged),
         successes=sum(judged),
+        stepped=sum(bool(r.metrics.get(p + "stepped")) for r in rows),
         success_rate=wilson_interval(sum(judged), len(judged)) if judged else _empty_interval(),
         speeds_m_s=speeds,
         speed=_mean(speeds, bounds=(0.0, math.inf)),

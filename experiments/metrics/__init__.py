@@ -1,4 +1,5 @@
-"""The study's metrics: spread, DFA alpha, walking success and speed, tracking error, statistics."""
+"""The study's metrics: spread, DFA alpha, walking success and speed, gait, tracking error,
+statistics."""
 
 from experiments.metrics.dfa import (
     DFAResult,
@@ -7,6 +8,7 @@ from experiments.metrics.dfa import (
     foot_hip_distance,
     log_spaced_window_sizes,
 )
+from experiments.metrics.gait import GaitSummary, gait_summary
 from experiments.metrics.spread import (
     PIXEL_SIZE_M,
     SpreadResult,
@@ -35,6 +37,7 @@ __all__ = [
     "PIXEL_SIZE_M",
     "SUCCESS_DISTANCE_M",
     "DFAResult",
+    "GaitSummary",
     "Interval",
     "JointError",
     "SpreadResult",
@@ -46,6 +49,7 @@ __all__ = [
     "dfa_alpha",
     "foot_hip_distance",
     "foot_rms_error",
+    "gait_summary",
     "inside_pixels",
     "joint_angle_rms_error",
     "log_spaced_window_sizes",

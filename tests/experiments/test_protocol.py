@@ -75,6 +75,20 @@ def test_metrics_cover_spread_success_dfa_and_tracking_error(result):
     assert m["c1.success"] is False  # in the air the feet never push the hip
 
 
+def test_gait_metrics_count_the_paths_cycles_and_find_no_stance_in_the_air(result):
+    spec, res, _ = result
+    m = res.metrics
+    period = spec.config.trajectory.get("period_s", 1.3)
+    for cond in spec.config.conditions:
+        p = f"c{cond.id}."
+        assert m[p + "gait_cycles"] == int(m[p + "duration_s"] / period + 1e-9)
+        assert 0 <= m[p + "gait_forward_cycles"] <= m[p + "gait_cycles"]
+        shares = [m[p + "gait_" + k] for k in ("double_support", "flight")]
+        assert all(0.0 <= x <= 1.0 for x in shares) and m[p + "stepped"] is False
+    assert (m["c1.gait_stance_l"], m["c1.gait_stance_r"], m["c1.gait_flight"]) == (0.0, 0.0, 1.0)
+    assert max(m["c3.gait_stance_l"], m["c3.gait_stance_r"]) > 0.0  # 1 cm under the ground
+
+
 def test_phases_are_reported_in_protocol_order(result):
     _, res, phases = result
     names = [p.split()[0] for p in phases]

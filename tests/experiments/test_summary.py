@@ -27,7 +27,9 @@ def test_trials_are_grouped_by_babbling_type_and_sweep_point(summary):
     assert summary.condition_names == {1: "in the air", 2: "slight contact", 3: "1 cm under ground"}
 
 
-def test_success_counts_and_wilson_intervals_match_the_stored_metrics(summary, tiny_sweep_run):
+def test_success_and_stepping_counts_and_wilson_intervals_match_the_stored_metrics(
+    summary, tiny_sweep_run
+):
     with ResultStore(tiny_sweep_run) as store:
         rows = {r.trial_id: r for r in store.trials(status="done")}
     for group in summary.groups:
@@ -35,6 +37,8 @@ def test_success_counts_and_wilson_intervals_match_the_stored_metrics(summary, t
             wins = sum(bool(rows[t].metrics[f"c{cid}.success"]) for t in group.trial_ids)
             assert (cond.successes, cond.trials) == (wins, len(group.trial_ids))
             assert cond.success_rate == wilson_interval(wins, len(group.trial_ids))
+            stepped = sum(bool(rows[t].metrics[f"c{cid}.stepped"]) for t in group.trial_ids)
+            assert cond.stepped == stepped <= cond.successes
 
 
 def test_spread_and_alpha_values_are_the_stored_per_leg_values(summary, tiny_sweep_run):
