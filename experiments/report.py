@@ -1,10 +1,11 @@
 """The report of one run: PNG figures and one self-contained HTML page (images inlined base64).
 
 ``write_report(RUN_DIR)`` -> ``RUN_DIR/report/index.html`` beside ``RUN_DIR/report/*.png``: the
-paper's Figures 5-7 for one example trial (the first seed run with both babbling types), success
-rates with Wilson 95 % intervals, speeds, spreads, a table of this run beside the paper's
-numbers, DFA tests, tracking errors, failed trials, and for sweep configs a success-rate and
-speed vs swept-parameter figure and a spread, path-deviation and hip-displacement one. The
+reference check's verdict (trials repeated on the other plant backend), the paper's Figures 5-7
+for one example trial (the first seed run with both babbling types), success rates with Wilson
+95 % intervals, successes made by stepping, speeds, spreads, a table of this run beside the
+paper's numbers, DFA tests, tracking errors, failed trials, and for sweep configs a success-rate
+and speed vs swept-parameter figure and a spread, path-deviation and hip-displacement one. The
 HTML is written last and atomically, so a report page never refers to figures that are not there.
 """
 
