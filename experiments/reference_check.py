@@ -16,6 +16,9 @@ from typing import Any
 
 from experiments.store import TrialRow
 
+_MISSING = "<missing>"
+"""Stands for a metric that one trial of a pair has and the other lacks (never equal)."""
+
 
 @dataclass(frozen=True)
 class MetricDifference:
@@ -91,7 +94,7 @@ def check_run(rows: Sequence[TrialRow], rtol: float, atol: float) -> ReferenceCh
 
 
 def _pair(trial: TrialRow | None, ref: TrialRow, rtol: float, atol: float) -> ReferencePair:
-    backend = (trial.config.get("plant", {}).get("backend", "?") if trial else "?")
+    backend = trial.config.get("plant", {}).get("backend", "?") if trial else "?"
     common = dict(trial_id=ref.reference_of or "", reference_id=ref.trial_id, backend=backend,
                   reference_backend=ref.config.get("plant", {}).get("backend", "?"))
     if trial is None or trial.status != "done" or ref.status != "done":
@@ -103,9 +106,6 @@ def _pair(trial: TrialRow | None, ref: TrialRow, rtol: float, atol: float) -> Re
     worst = max(diffs, key=lambda d: d.excess) if diffs else None
     return ReferencePair(**common, status="differ" if mismatches else "agree",
                          compared=len(diffs), worst=worst, mismatches=mismatches)
-
-
-_MISSING = "<missing>"
 
 
 def _difference(key: str, a: Any, b: Any, rtol: float, atol: float) -> MetricDifference:
