@@ -27,7 +27,7 @@ sys.path.insert(0, str(ROOT))
 
 from tqdm import tqdm  # noqa: E402
 
-from cosim.fmu import load_fmu  # noqa: E402
+from cosim.fmi import load_fmu  # noqa: E402
 from cosim.master import Master  # noqa: E402
 from cosim.system import System  # noqa: E402
 from cosim.unit import PythonUnit  # noqa: E402

@@ -28,12 +28,18 @@ from cosim.errors import (
     UnitError,
     UnsafeArchiveError,
 )
-from cosim.fmu import Finding, load_fmu, validate_fmu
-from cosim.fmu_archive import ExtractionLimits, FMUArchive
-from cosim.fmu_unit import FMUUnit
+from cosim.fmi import (
+    ExtractionLimits,
+    Finding,
+    FMUArchive,
+    FMUDescription,
+    FMUUnit,
+    IntegratorOptions,
+    load_fmu,
+    read_description,
+    validate_fmu,
+)
 from cosim.master import Master
-from cosim.me_integration import IntegratorOptions
-from cosim.model_description import FMUDescription, read_description
 from cosim.parameters import ParameterSet, Quantity, load_parameters
 from cosim.recorder import Recorder
 from cosim.ssp import SSPSystem, read_ssp, write_ssp

@@ -8,7 +8,7 @@ connected inputs; connections; the default experiment), the FMUs under ``resourc
 plus a tendon-cosim annotation; the master algorithm as a tendon-cosim annotation. Reading
 checks every reference (unknown component, undeclared connector, connector the FMU lacks, FMU
 missing from the archive, malformed XML) and extracts archives with the checks of
-:mod:`cosim.fmu_archive`. Only flat systems of FMU components are supported (no nested systems,
+:mod:`cosim.fmi.archive`. Only flat systems of FMU components are supported (no nested systems,
 no system-level connectors, no signal dictionaries or parameter mappings).
 """
 
@@ -24,7 +24,7 @@ from pathlib import Path, PurePosixPath
 from typing import Any
 
 from cosim.errors import CosimError, FMUError, SSPError
-from cosim.fmu_archive import ExtractionLimits, extract_safely
+from cosim.fmi.archive import ExtractionLimits, extract_safely
 from cosim.system import BuiltSystem, System
 from cosim.unit import Unit
 from cosim.variables import Variable
@@ -221,7 +221,7 @@ def read_ssp(path: str | Path, options: Mapping[str, Mapping[str, Any]] | None =
              limits: ExtractionLimits | None = None) -> SSPSystem:
     """The system of the ``.ssp`` archive or ``.ssd`` file at ``path``, its FMUs loaded.
 
-    ``options``: component name -> keyword arguments of :func:`cosim.fmu.load_fmu`.
+    ``options``: component name -> keyword arguments of :func:`cosim.fmi.load_fmu`.
     """
     path = Path(path)
     if not path.is_file():
@@ -293,7 +293,7 @@ def _local(tag: str) -> str:
 
 def _component(comp: ET.Element, where: str, folder: Path,
                options: Mapping[str, Mapping[str, Any]]) -> tuple[Unit, dict[str, str], int]:
-    from cosim.fmu import load_fmu
+    from cosim.fmi import load_fmu
 
     name, source = comp.get("name"), comp.get("source")
     if not name or not source:

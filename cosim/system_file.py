@@ -15,7 +15,7 @@ rate = 1                       # optional: steps every `rate` base ticks
 
 [units.spring]
 fmu = "fmus/spring.fmu"        # ... or an FMU, relative to this file
-options = { }                  # keyword arguments of cosim.fmu.load_fmu
+options = { }                  # keyword arguments of cosim.fmi.load_fmu
 
 [[connections]]                # or, before the first table: connections = [["a.y", "b.u"]]
 from = "m1.x"
@@ -207,7 +207,7 @@ def _fmu_unit(name: str, target: Any, options: dict[str, Any], path: Path, where
     fmu = (path.parent / target).resolve()
     if not fmu.is_file():
         raise SystemFileError(f"{path}: {where} fmu file not found: {fmu}")
-    from cosim.fmu import load_fmu
+    from cosim.fmi import load_fmu
 
     try:
         return load_fmu(fmu, name, **options)

@@ -34,7 +34,7 @@ class Phase(Enum):
 
 
 class Unit:
-    """Abstract co-simulation unit. Subclasses: :class:`PythonUnit`, ``cosim.fmu_unit.FMUUnit``.
+    """Abstract co-simulation unit. Subclasses: :class:`PythonUnit`, ``cosim.fmi.unit.FMUUnit``.
 
     Capability flags mirror FMI's ``canGetAndSetFMUstate`` and
     ``canHandleVariableCommunicationStepSize``.

@@ -19,7 +19,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from cosim.errors import FMUExportError
-from cosim.fmu import load_fmu
+from cosim.fmi import load_fmu
 from cosim.ssp import write_ssp
 from cosim.system import System
 from cosim.unit import Unit

@@ -21,7 +21,7 @@ STOP, STEP = 0.1, 0.005  # s
 
 _PROBES = {
     "cosim-validate": """
-from cosim.fmu import validate_fmu
+from cosim.fmi import validate_fmu
 found = validate_fmu(path)
 result = "ok: no findings" if not found else f"{len(found)} findings: {found[0]}"
 """,
@@ -52,7 +52,7 @@ if not ex.simulate_until(int(STOP * 1e9)):
 result = f"ok: {len(ex.slave_variables(index))} variables, ran {STOP} s"
 """,
     "master": """
-from cosim.fmu import load_fmu
+from cosim.fmi import load_fmu
 from cosim.master import Master
 from cosim.system import System
 unit = load_fmu(path, "unit")

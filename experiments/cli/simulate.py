@@ -77,7 +77,7 @@ def _load(path: Path, stop_time: float | None, step: float | None, algorithm: st
         where = f"{path} (DefaultExperiment stopTime)"
         built = spec.build(_positive(base, "--step"))
     elif suffix == ".fmu":
-        from cosim.fmu import load_fmu
+        from cosim.fmi import load_fmu
         from cosim.system import System
 
         unit = load_fmu(path, path.stem.replace(".", "_"))

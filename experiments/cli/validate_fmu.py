@@ -14,7 +14,7 @@ import click
               help="Interface to check when the FMU has both (default: CS if present).")
 def validate_fmu(fmu: Path, kind: str | None) -> None:
     """Check FMU (safe extraction, fmpy validation, model structure, a smoke instantiation)."""
-    from cosim.fmu import validate_fmu as run_checks
+    from cosim.fmi import validate_fmu as run_checks
 
     if not fmu.is_file():
         click.echo(f"error: {fmu}: no such file", err=True)

@@ -248,7 +248,7 @@ def test_split_two_mass_converges_to_the_monolithic_solution_at_first_order(algo
 
 def fmu_two_mass(fmu_path):
     """Mass 1 as the shared pythonfmu MassSpringDamper FMU, mass 2 as the native CoupledMass."""
-    from cosim.fmu import load_fmu
+    from cosim.fmi import load_fmu
 
     return lambda: two_mass(load_fmu(fmu_path, "m1"))
 
@@ -267,7 +267,7 @@ def test_split_two_mass_with_an_fmu_converges_at_first_order(algorithm, msd_fmu2
 def test_single_fmu_equals_fmpy_simulate_fmu_on_the_same_step(fixture, request):
     import fmpy
 
-    from cosim.fmu import load_fmu
+    from cosim.fmi import load_fmu
 
     path = request.getfixturevalue(fixture)
     ref = fmpy.simulate_fmu(str(path), step_size=0.01, output_interval=0.01, stop_time=2.0,
@@ -284,7 +284,7 @@ def test_single_fmu_equals_fmpy_simulate_fmu_on_the_same_step(fixture, request):
 @pytest.mark.parametrize(("fixture", "algorithm"), [("counter_fmu2", "gauss-seidel"),
                                                    ("counter_fmu3", "jacobi")])
 def test_integer_and_boolean_connections_through_an_fmu(fixture, algorithm, request):
-    from cosim.fmu import load_fmu
+    from cosim.fmi import load_fmu
 
     s = System("counter")
     s.add_unit(FunctionUnit("src", {}, {"n": lambda t, u: int(round(t / H)) + 1,
@@ -307,7 +307,7 @@ def test_integer_and_boolean_connections_through_an_fmu(fixture, algorithm, requ
 
 
 def test_fmu_is_reset_and_reused_across_runs_without_extracting_again(msd_fmu2):
-    from cosim.fmu import load_fmu
+    from cosim.fmi import load_fmu
 
     unit = load_fmu(msd_fmu2, "m1")
     folder = unit.archive.folder
@@ -327,7 +327,7 @@ def test_fmu_is_reset_and_reused_across_runs_without_extracting_again(msd_fmu2):
 
 def test_fmu_without_state_capability_in_a_loop_is_named_not_iterated(gain_fmu2):
     from cosim.errors import AlgebraicLoopError
-    from cosim.fmu import load_fmu
+    from cosim.fmi import load_fmu
 
     s = System("loop")
     s.add_unit(load_fmu(gain_fmu2, "g"))
@@ -340,7 +340,7 @@ def test_fmu_without_state_capability_in_a_loop_is_named_not_iterated(gain_fmu2)
 
 
 def test_loop_through_a_state_capable_fmu_is_iterated_with_rollback(fmu_dir):
-    from cosim.fmu import load_fmu
+    from cosim.fmi import load_fmu
     from tests.conftest import GAIN_DEPENDENCIES
     from tests.fmu_builders import build_pythonfmu
 

@@ -10,7 +10,7 @@ import pytest
 from click.testing import CliRunner
 
 from cosim.errors import SSPError, UnsafeArchiveError
-from cosim.fmu import load_fmu
+from cosim.fmi import load_fmu
 from cosim.master import Master
 from cosim.ssp import SSD_NAME, read_ssp, write_ssp
 from cosim.system import System

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cosim.fmu import load_fmu
+from cosim.fmi import load_fmu
 from cosim.master import Master
 from cosim.ssp import read_ssp, write_ssp
 from cosim.system import System

@@ -6,7 +6,7 @@ import zipfile
 
 import pytest
 
-from cosim.fmu import validate_fmu
+from cosim.fmi import validate_fmu
 from fmus.model_description_repair import base_unit
 from fmus.python_export import export_python_fmu
 

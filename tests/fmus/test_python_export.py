@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from cosim.errors import FMUExportError, StepError, UnitError
-from cosim.fmu import load_fmu, validate_fmu
+from cosim.fmi import load_fmu, validate_fmu
 from cosim.unit import Unit
 from fmus.python_export import export_python_fmu
 from fmus.registry import KINDS

@@ -253,7 +253,7 @@ def test_unit_passes_the_unit_contract():
 def test_dae_builder_exports_an_fmu_that_runs_like_the_unit(tmp_path, monkeypatch):
     import fmpy
 
-    from cosim.fmu import load_fmu
+    from cosim.fmi import load_fmu
 
     monkeypatch.chdir(tmp_path)  # CasADi writes its sources into the working directory
     builder = fill_dae_builder(ca.DaeBuilder("tendon_motor"))

@@ -7,7 +7,7 @@ import importlib.util
 import pytest
 from click.testing import CliRunner
 
-from cosim.fmu import validate_fmu
+from cosim.fmi import validate_fmu
 from experiments.cli import cli
 
 

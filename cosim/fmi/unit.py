@@ -1,7 +1,7 @@
 """A co-simulation unit backed by an FMU (FMI 2.0 / 3.0, Co-Simulation or Model Exchange).
 
 Co-Simulation FMUs step themselves; Model Exchange FMUs are integrated inside the unit over each
-communication step (``cosim.me_integration``: RK4 by default, scipy's ``solve_ivp`` on request,
+communication step (``cosim.fmi.me_integration``: RK4 by default, scipy's ``solve_ivp`` on request,
 state and time events handled). The unit follows the lifecycle of :mod:`cosim.unit`; its
 capability flags are the FMU's own, so get/set state is only ever called on an FMU that
 declares ``canGetAndSetFMUstate``. The archive is extracted once (:class:`FMUArchive`) and may be
@@ -19,10 +19,10 @@ from typing import Any
 import numpy as np
 
 from cosim.errors import CapabilityError, FMUError, InputError, StepError, UnitError
-from cosim.fmi_binding import FMIBinding, FMICallFailed, make_binding
-from cosim.fmu_archive import ExtractionLimits, FMUArchive, Kind
-from cosim.me_integration import IntegratorOptions, MEState, advance, crossed, handle_event
-from cosim.model_description import FMUDescription, describe
+from cosim.fmi.archive import ExtractionLimits, FMUArchive, Kind
+from cosim.fmi.binding import FMIBinding, FMICallFailed, make_binding
+from cosim.fmi.me_integration import IntegratorOptions, MEState, advance, crossed, handle_event
+from cosim.fmi.model_description import FMUDescription, describe
 from cosim.unit import Phase, Unit
 from cosim.variables import Variable
 
@@ -406,7 +406,7 @@ class FMUUnit(Unit):
 
 
 class _MEAdapter:
-    """The continuous-time view of an ME FMUUnit that ``cosim.me_integration`` works on."""
+    """The continuous-time view of an ME FMUUnit that ``cosim.fmi.me_integration`` works on."""
 
     def __init__(self, unit: FMUUnit) -> None:
         self.unit = unit
@@ -458,3 +458,9 @@ def _copy_me(st: MEState) -> MEState:
     return MEState(t=st.t, x=st.x.copy(), z=st.z.copy(), next_time_event=st.next_time_event,
                    events=st.events, event_times=list(st.event_times),
                    band=None if st.band is None else st.band.copy(), flipped=st.flipped)
+
+
+def load_fmu(path: str | Path | FMUArchive, instance_name: str | None = None,
+             **options: Any) -> FMUUnit:
+    """An :class:`FMUUnit` for the FMU at ``path`` (options: see :class:`FMUUnit`)."""
+    return FMUUnit(path, instance_name, **options)

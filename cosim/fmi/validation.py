@@ -1,9 +1,8 @@
-"""FMU import entry points: load an FMU as a unit, and validate an FMU file.
+"""Validation of an FMU file: every finding about an archive, gathered in one list.
 
-``load_fmu`` is what Systems and the CLI use; ``validate_fmu`` gathers every finding about an
-archive: safe extraction, fmpy's own validation, and this project's checks (output dependencies
-and InitialUnknowns in ModelStructure, variables the unit contract cannot carry, a smoke
-instantiation through initialization).
+``validate_fmu`` gathers safe extraction, fmpy's own validation, and this project's checks
+(output dependencies and InitialUnknowns in ModelStructure, variables the unit contract cannot
+carry, a smoke instantiation through initialization).
 """
 
 from __future__ import annotations
@@ -14,9 +13,9 @@ from pathlib import Path
 from typing import Any
 
 from cosim.errors import CosimError, FMUError
-from cosim.fmu_archive import FMUArchive, Kind
-from cosim.fmu_unit import FMUUnit
-from cosim.model_description import describe
+from cosim.fmi.archive import FMUArchive, Kind
+from cosim.fmi.model_description import describe
+from cosim.fmi.unit import FMUUnit
 
 
 @dataclass(frozen=True)
@@ -28,12 +27,6 @@ class Finding:
 
     def __str__(self) -> str:
         return f"[{self.check}] {self.message}"
-
-
-def load_fmu(path: str | Path | FMUArchive, instance_name: str | None = None,
-             **options: Any) -> FMUUnit:
-    """An :class:`FMUUnit` for the FMU at ``path`` (options: see :class:`FMUUnit`)."""
-    return FMUUnit(path, instance_name, **options)
 
 
 def validate_fmu(path: str | Path, kind: Kind | None = None) -> list[Finding]:

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from cosim.errors import FMUError
-from cosim.model_description import read_description
+from cosim.fmi.model_description import read_description
 from tests.fmu_builders import build_pythonfmu, rewrite_model_description
 
 

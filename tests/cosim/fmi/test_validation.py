@@ -6,8 +6,8 @@ import os
 import zipfile
 from pathlib import Path
 
-from cosim.fmu import Finding, load_fmu, validate_fmu
-from cosim.fmu_unit import FMUUnit
+from cosim.fmi import Finding, load_fmu, validate_fmu
+from cosim.fmi.unit import FMUUnit
 from tests.fmu_builders import build_pythonfmu, rewrite_model_description
 
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from cosim.me_integration import IntegratorOptions, MEState, advance, crossed, locate, rk4_step
+from cosim.fmi.me_integration import IntegratorOptions, MEState, advance, crossed, locate, rk4_step
 
 
 class Decay:

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from cosim.errors import CapabilityError, InputError, LifecycleError, StepError, UnitError
-from cosim.fmu import load_fmu
-from cosim.fmu_archive import FMUArchive
-from cosim.fmu_unit import FMUUnit
+from cosim.fmi import load_fmu
+from cosim.fmi.archive import FMUArchive
+from cosim.fmi.unit import FMUUnit
 from tests.fmu_builders import build_pythonfmu
 from tests.unit_contract import check_unit_contract
 

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from cosim.errors import FMUError, UnsafeArchiveError
-from cosim.fmu_archive import ExtractionLimits, FMUArchive
+from cosim.fmi.archive import ExtractionLimits, FMUArchive
 
 MD2 = """<?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="{version}" modelName="m" guid="{{1}}">
