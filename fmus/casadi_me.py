@@ -7,6 +7,10 @@ removed), leaves the states without start values (``initial="calculated"``) and 
 InitialUnknowns, and writes unit strings without ``<UnitDefinitions>``. The states are declared
 ``initial="exact"`` with their start values, which is what the C code starts them from; a start
 value set before initialization is written into the same memory, so it takes effect.
+
+CasADi's C wrapper is corrected before it is compiled: for a model without zero crossings its
+``fmi3GetEventIndicators`` returns fmi3Fatal, yet FMI 3 allows the call with zero indicators
+(importers make it after every event), so it returns fmi3OK there.
 """
 
 from __future__ import annotations
@@ -38,6 +42,7 @@ def export_me_fmu(model: NativeModel, out: str | Path) -> Path:
         os.chdir(work)
         try:
             files = dae.export_fmu({"no_warning": True})
+            _allow_zero_event_indicators(Path(work) / f"{model.identifier}_wrap.c")
             # -w: CasADi's own wrapper trips gcc's zero-length-array warnings for models
             # without states; the warnings concern unreachable copies, not the model.
             files = dae.compile_fmu(files, {"include_dirs": [headers],
@@ -49,6 +54,22 @@ def export_me_fmu(model: NativeModel, out: str | Path) -> Path:
             os.chdir(cwd)
         _rewrite(packed, out, lambda xml: repair(xml, model))
     return out
+
+
+# CasADi's fmi3GetEventIndicators body for a model without zero crossings (N_ZERO == 0).
+_NO_INDICATORS = "#else\n  // No zero crossings\n  return fmi3Fatal;\n#endif\n}"
+
+
+def _allow_zero_event_indicators(wrapper: Path) -> None:
+    """Make fmi3GetEventIndicators return fmi3OK when the model has no event indicators."""
+    text = wrapper.read_text()
+    head, sep, body = text.partition("fmi3Status fmi3GetEventIndicators(")
+    end = body.find(_NO_INDICATORS)
+    if not sep or end < 0 or body.find("FMI3_Export", 0, end) >= 0:
+        raise FMUExportError(f"{wrapper.name}: CasADi's fmi3GetEventIndicators is not the "
+                             "expected code; cannot correct its zero-indicator case")
+    fixed = _NO_INDICATORS.replace("fmi3Fatal", "nEventIndicators == 0 ? fmi3OK : fmi3Error")
+    wrapper.write_text(head + sep + body[:end] + fixed + body[end + len(_NO_INDICATORS):])
 
 
 def dae_builder(model: NativeModel) -> ca.DaeBuilder:
