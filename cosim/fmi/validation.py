@@ -1,8 +1,9 @@
 """Validation of an FMU file: every finding about an archive, gathered in one list.
 
 ``validate_fmu`` gathers safe extraction, fmpy's own validation, and this project's checks
-(output dependencies and InitialUnknowns in ModelStructure, variables the unit contract cannot
-carry, a smoke instantiation through initialization).
+(output dependencies and InitialUnknowns in ModelStructure, variables sharing a value reference
+with conflicting declarations, variables the unit contract cannot carry, a smoke instantiation
+through initialization).
 """
 
 from __future__ import annotations
@@ -38,6 +39,7 @@ def validate_fmu(path: str | Path, kind: Kind | None = None) -> list[Finding]:
     with archive:
         findings = _fmpy_findings(archive)
         findings += model_structure_findings(archive.model_description)
+        findings += value_reference_findings(archive.model_description)
         findings += contract_findings(archive.model_description)
         findings += _instantiation_findings(archive)
     return findings
@@ -78,6 +80,46 @@ def model_structure_findings(md: Any) -> list[Finding]:
                 "model structure",
                 f"output '{mv.name}' (initial='{initial}') is missing from InitialUnknown"))
     return out
+
+
+# FMI 2 value references are unique per base type; Enumeration is stored as an Integer.
+_FMI2_STORAGE = {"Enumeration": "Integer"}
+
+
+def value_reference_findings(md: Any) -> list[Finding]:
+    """FMI 2 variables sharing a value reference with declarations that cannot all hold.
+
+    Variables of one base type sharing a reference are aliases of one value, so at most one of
+    them may be an input or a parameter, and their units and start values must agree. (FMI 3
+    references are unique; fmpy's reader already refuses a shared one, naming both variables.)
+    """
+    if not md.fmiVersion.startswith("2"):
+        return []
+    groups: dict[tuple[str, int], list[Any]] = {}
+    for mv in md.modelVariables:
+        groups.setdefault((_FMI2_STORAGE.get(mv.type, mv.type), mv.valueReference), []).append(mv)
+    out: list[Finding] = []
+    for (storage, vr), shared in groups.items():
+        conflict = _alias_conflict(shared) if len(shared) > 1 else ""
+        if conflict:
+            names = ", ".join(f"'{mv.name}' ({mv.causality or 'local'})" for mv in shared)
+            out.append(Finding("model structure", f"variables {names} share value reference "
+                                                  f"{vr} ({storage}): {conflict}"))
+    return out
+
+
+def _alias_conflict(aliases: list[Any]) -> str:
+    """Why FMI 2 aliases of one value cannot all hold, or '' when they can."""
+    settable = [mv.name for mv in aliases if mv.causality in ("input", "parameter")]
+    if len(settable) > 1:
+        return f"more than one input or parameter ({', '.join(settable)})"
+    units = {mv.unit or getattr(mv.declaredType, "unit", None) or "" for mv in aliases}
+    if len(units) > 1:
+        return f"different units ({', '.join(sorted(repr(u) for u in units))})"
+    starts = {str(mv.start) for mv in aliases if mv.start is not None}
+    if len(starts) > 1:
+        return f"different start values ({', '.join(sorted(starts))})"
+    return ""
 
 
 def contract_findings(md: Any) -> list[Finding]:

@@ -69,3 +69,41 @@ def test_a_binary_that_cannot_load_is_an_instantiation_finding(gain_fmu2: Path,
     assert len(findings) == 1
     assert "unit 'validate'" in findings[0].message and "Gain2.so" in findings[0].message
     assert os.getcwd() == cwd  # fmpy's failed load must not leave us in the removed folder
+
+
+def _share_reference(xml: str, name: str, vr: str) -> str:
+    """``xml`` with variable ``name`` given value reference ``vr``."""
+    head, sep, tail = xml.partition(f'name="{name}" valueReference="')
+    return head + sep + vr + tail[tail.index('"'):]
+
+
+def test_an_input_sharing_a_reference_with_a_parameter_is_a_finding(tmp_path: Path) -> None:
+    fmu = build_pythonfmu(tmp_path, "Gain", 2, name="GainShared2", dependencies={"y": ["u"]})
+    rewrite_model_description(fmu, lambda xml: _share_reference(xml, "k", "0"))
+    found = [f.message for f in validate_fmu(fmu) if "share value reference" in f.message]
+    assert found == ["variables 'u' (input), 'k' (parameter) share value reference 0 (Real): "
+                     "more than one input or parameter (u, k)"]
+
+
+def test_fmi2_aliases_with_different_units_are_a_finding(tmp_path: Path) -> None:
+    fmu = build_pythonfmu(tmp_path, "Gain", 2, name="GainUnits2", dependencies={"y": ["u"]})
+    rewrite_model_description(fmu, lambda xml: _share_reference(xml, "y", "0").replace(
+        "<Real/>", '<Real unit="m"/>').replace(
+        "<LogCategories>", '<UnitDefinitions><Unit name="m"/></UnitDefinitions><LogCategories>'))
+    found = [f.message for f in validate_fmu(fmu) if "share value reference" in f.message]
+    assert len(found) == 1 and "different units ('', 'm')" in found[0]
+
+
+def test_an_output_aliasing_an_input_of_the_same_unit_is_no_finding(tmp_path: Path) -> None:
+    fmu = build_pythonfmu(tmp_path, "Gain", 2, name="GainAlias2", dependencies={"y": ["u"]})
+    rewrite_model_description(fmu, lambda xml: _share_reference(xml, "y", "0"))
+    assert not [f for f in validate_fmu(fmu) if "share value reference" in f.message]
+
+
+def test_fmi3_variables_sharing_a_reference_are_a_finding(tmp_path: Path) -> None:
+    fmu = build_pythonfmu(tmp_path, "Gain", 3, name="GainShared3", dependencies={"y": ["u"]})
+    rewrite_model_description(fmu, lambda xml: _share_reference(xml, "k", "1"))
+    (finding,) = validate_fmu(fmu)
+    assert finding.check == "archive"
+    assert 'Variable "k"' in finding.message and 'same value reference as variable "u"' \
+        in finding.message

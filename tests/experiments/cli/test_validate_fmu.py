@@ -9,6 +9,7 @@ from pathlib import Path
 from click.testing import CliRunner
 
 from experiments.cli import cli
+from tests.fmu_builders import build_pythonfmu, rewrite_model_description
 
 
 def invoke(*args: str):
@@ -25,6 +26,16 @@ def test_findings_are_printed_and_exit_one(gain_fmu2: Path) -> None:
     result = invoke(str(gain_fmu2))
     assert result.exit_code == 1
     assert "[fmpy] ModelStructure/InitialUnknowns" in result.output
+
+
+def test_two_inputs_sharing_a_value_reference_are_flagged(tmp_path: Path) -> None:
+    fmu = build_pythonfmu(tmp_path, "Gain", 2, name="GainClash2", dependencies={"y": ["u"]})
+    rewrite_model_description(fmu, lambda xml: xml.replace(
+        'name="k" valueReference="1"', 'name="k" valueReference="0"'))
+    result = invoke(str(fmu))
+    assert result.exit_code == 1
+    assert "[model structure] variables 'u' (input), 'k' (parameter) share value reference 0 " \
+        "(Real): more than one input or parameter (u, k)" in result.output
 
 
 def test_a_file_that_is_not_an_fmu_exits_one_saying_so(tmp_path: Path) -> None:
