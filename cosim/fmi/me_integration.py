@@ -3,9 +3,13 @@
 The model is seen through :class:`MEModel` (FMI's continuous-time interface in a few calls), so
 this module knows nothing about FMI versions. Inputs are held constant over the step.
 
-- ``"rk4"``: classical fixed-step Runge-Kutta, ``substeps`` per communication step (order 4).
-- ``"scipy"``: adaptive ``scipy.integrate.solve_ivp`` (``method``, ``rtol``, ``atol``) with
-  dense output.
+- ``"dopri5"`` (the default): Dormand-Prince 5(4), an embedded Runge-Kutta pair whose step is
+  chosen so that the local error estimate stays within ``rtol * |x| + atol`` per state; the step
+  size carries over from one communication step to the next.
+- ``"rk4"``: classical fixed-step Runge-Kutta, ``substeps`` per communication step (order 4,
+  no error control: accurate only when the step resolves the model's fastest time constant).
+- ``"scipy"``: adaptive ``scipy.integrate.solve_ivp`` (``scipy_method``, ``rtol``, ``atol``)
+  with dense output, restarted at every communication step.
 State events: an event indicator changing its side of zero ((z > 0) flips) between two accepted
 points is located by bisection to ``event_tolerance`` seconds on the integrator's own solution,
 then the model handles the event at the first point past the crossing; time events end a
@@ -17,6 +21,7 @@ just past zero does not fire a second, spurious event when the solution leaves i
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Protocol
@@ -46,19 +51,35 @@ class MEModel(Protocol):
 class IntegratorOptions:
     """How an ME FMU is integrated inside its unit (times in s)."""
 
-    method: str = "rk4"  # "rk4" or "scipy"
+    method: str = "dopri5"  # "dopri5", "rk4" or "scipy"
     substeps: int = 1  # RK4 steps per communication step
     scipy_method: str = "RK45"
-    rtol: float = 1e-8
-    atol: float = 1e-10
+    rtol: float = 1e-6  # relative local error per step (dopri5, scipy)
+    atol: float = 1e-8  # absolute local error per step, in each state's unit (dopri5, scipy)
     event_tolerance: float = 1e-10
     max_events_per_step: int = 1000
+    max_steps_per_step: int = 100_000  # dopri5 steps within one communication step
 
     def __post_init__(self) -> None:
-        if self.method not in ("rk4", "scipy"):
-            raise ValueError(f"integrator must be 'rk4' or 'scipy', not {self.method!r}")
+        if self.method not in METHODS:
+            raise ValueError(f"integrator must be one of {', '.join(METHODS)}, not "
+                             f"{self.method!r}")
         if self.substeps < 1:
             raise ValueError(f"substeps must be >= 1, got {self.substeps}")
+        if not (self.rtol > 0 and self.atol > 0):
+            raise ValueError(f"rtol and atol must be > 0, got {self.rtol}, {self.atol}")
+
+    def describe(self) -> str:
+        """The method and its accuracy in one line, for people reading a run's output."""
+        if self.method == "rk4":
+            return (f"fixed-step RK4, {self.substeps} sub-step(s) per communication step "
+                    "(no error control)")
+        name = "Dormand-Prince 5(4)" if self.method == "dopri5" else \
+            f"scipy solve_ivp {self.scipy_method}"
+        return f"{name}, rtol {self.rtol:g}, atol {self.atol:g} (error-controlled)"
+
+
+METHODS: tuple[str, ...] = ("dopri5", "rk4", "scipy")
 
 
 @dataclass
@@ -73,6 +94,7 @@ class MEState:
     event_times: list[float] = field(default_factory=list)  # when they were handled (s)
     band: Array | None = None  # per indicator: masked while |z| <= band (0: not masked)
     flipped: Array | None = None  # indicators whose crossing triggered the pending event
+    h: float | None = None  # dopri5: the step size (s) to try next
 
     def mask(self) -> Array | None:
         return None if self.band is None else np.abs(self.z) <= self.band
@@ -130,10 +152,7 @@ def advance(model: MEModel, st: MEState, t_end: float, opts: IntegratorOptions) 
             timed = te is not None and st.t < te <= t_target
             if timed:
                 stop = te
-            if opts.method == "rk4":
-                event_at = _rk4_piece(model, st, stop, opts)
-            else:
-                event_at = _scipy_piece(model, st, stop, opts)
+            event_at = _PIECE[opts.method](model, st, stop, opts)
             if event_at is None and timed and st.t >= te:
                 event_at = te
             if event_at is not None:
@@ -188,6 +207,81 @@ def _rk4_piece(model: MEModel, st: MEState, stop: float, opts: IntegratorOptions
     return stop if step_event else None
 
 
+# Dormand-Prince 5(4) tableau (Hairer, Norsett & Wanner, Solving ODEs I, table 5.2).
+_DP_C = (0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0)
+_DP_A = (
+    (),
+    (1 / 5,),
+    (3 / 40, 9 / 40),
+    (44 / 45, -56 / 15, 32 / 9),
+    (19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729),
+    (9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656),
+    (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84),
+)
+# fifth-order weights minus the embedded fourth-order weights: the local error estimate
+_DP_E = (71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40)
+
+
+def dopri_step(model: MEModel, t: float, x: Array, h: float,
+               k1: Array) -> tuple[Array, Array, Array]:
+    """One Dormand-Prince step of ``h`` from (t, x) with k1 = f(t, x): (x(t+h), error
+    estimate, f(t+h, x(t+h)))."""
+    k = [k1]
+    for c, a in zip(_DP_C[1:], _DP_A[1:], strict=True):
+        xi = x + h * sum(aj * kj for aj, kj in zip(a, k, strict=False) if aj)
+        k.append(model.derivatives(t + c * h, xi))
+    x1 = x + h * sum(bj * kj for bj, kj in zip(_DP_A[6], k, strict=False) if bj)
+    err = h * sum(ej * kj for ej, kj in zip(_DP_E, k, strict=True) if ej)
+    return x1, err, k[6]
+
+
+def _dopri_from(model: MEModel, t0: float, x0: Array, k1: Array) -> Callable[[float], Array]:
+    """The state at any time inside an accepted step, by one shorter step from its start."""
+    return lambda s: dopri_step(model, t0, x0, s - t0, k1)[0]
+
+
+def _dopri_piece(model: MEModel, st: MEState, stop: float,
+                 opts: IntegratorOptions) -> float | None:
+    """Error-controlled steps to ``stop``; the event time if an event must be handled."""
+    k1 = model.derivatives(st.t, st.x)
+    h_try = st.h or stop - st.t
+    for _ in range(opts.max_steps_per_step):
+        t0, x0, z0, masked = st.t, st.x, st.z, st.mask()
+        last = h_try >= (stop - t0) * (1.0 - 1e-12)
+        h = stop - t0 if last else h_try
+        x1, err, k7 = dopri_step(model, t0, x0, h, k1)
+        scale = opts.atol + opts.rtol * np.maximum(np.abs(x0), np.abs(x1))
+        ratio = float(np.sqrt(np.mean((err / scale) ** 2))) if x0.size else 0.0
+        if not math.isfinite(ratio):
+            ratio = math.inf
+        grow = 5.0 if ratio == 0.0 else min(5.0, max(0.2, 0.9 * ratio ** -0.2))
+        if ratio > 1.0:  # rejected: retry shorter from the same point
+            h_try = h * grow
+            if h_try <= 1e-14 * max(1.0, abs(t0)):
+                raise RuntimeError(f"dopri5 step size underflow at t={t0} (rtol {opts.rtol:g}, "
+                                   f"atol {opts.atol:g})")
+            continue
+        # a last step cut short to reach ``stop`` says nothing against the longer step tried
+        st.h = h_try = max(h_try, h * grow) if last else h * grow
+        t1 = stop if last else t0 + h
+        if z0.size:
+            z1 = model.indicators(t1, x1)
+            if crossed(z0, z1, masked):
+                te, xe = locate(t0, t1, z0, _dopri_from(model, t0, x0, k1), model.indicators,
+                                opts.event_tolerance, masked)
+                _accept_crossing(model, st, te, xe)
+                return te
+        else:
+            z1 = z0
+        if _accept(model, st, t1, x1, z1):
+            return t1
+        if last:
+            return None
+        k1 = k7
+    raise RuntimeError(f"dopri5 took more than {opts.max_steps_per_step} steps in one "
+                       f"communication step (stiff model? rtol {opts.rtol:g})")
+
+
 def _scipy_piece(model: MEModel, st: MEState, stop: float, opts: IntegratorOptions) -> float | None:
     """solve_ivp to ``stop``; the event time if an event must be handled, else None."""
     from scipy.integrate import solve_ivp
@@ -231,6 +325,9 @@ def _first_crossed_point(model: MEModel, dense: Callable[[float], Array], t0: fl
             return None
         t = root + offset
         offset *= 2.0
+
+
+_PIECE = {"dopri5": _dopri_piece, "rk4": _rk4_piece, "scipy": _scipy_piece}
 
 
 def _indicator_fn(model: MEModel, i: int) -> Callable[[float, Array], float]:

@@ -1,11 +1,12 @@
 """A co-simulation unit backed by an FMU (FMI 2.0 / 3.0, Co-Simulation or Model Exchange).
 
 Co-Simulation FMUs step themselves; Model Exchange FMUs are integrated inside the unit over each
-communication step (``cosim.fmi.me_integration``: RK4 by default, scipy's ``solve_ivp`` on request,
-state and time events handled). The unit follows the lifecycle of :mod:`cosim.unit`; its
-capability flags are the FMU's own, so get/set state is only ever called on an FMU that
-declares ``canGetAndSetFMUstate``. The archive is extracted once (:class:`FMUArchive`) and may be
-shared by many instances; ``reset()`` reuses the instance without extracting again.
+communication step (``cosim.fmi.me_integration``: error-controlled Dormand-Prince 5(4) by
+default, fixed-step RK4 or scipy's ``solve_ivp`` on request, state and time events handled).
+The unit follows the lifecycle of :mod:`cosim.unit`; its capability flags are the FMU's own, so
+get/set state is only ever called on an FMU that declares ``canGetAndSetFMUstate``. The archive
+is extracted once (:class:`FMUArchive`) and may be shared by many instances; ``reset()`` reuses
+the instance without extracting again.
 """
 
 from __future__ import annotations
@@ -457,7 +458,8 @@ class _FMUSnapshot:
 def _copy_me(st: MEState) -> MEState:
     return MEState(t=st.t, x=st.x.copy(), z=st.z.copy(), next_time_event=st.next_time_event,
                    events=st.events, event_times=list(st.event_times),
-                   band=None if st.band is None else st.band.copy(), flipped=st.flipped)
+                   band=None if st.band is None else st.band.copy(), flipped=st.flipped,
+                   h=st.h)
 
 
 def load_fmu(path: str | Path | FMUArchive, instance_name: str | None = None,

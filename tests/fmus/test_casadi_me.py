@@ -5,10 +5,12 @@ from __future__ import annotations
 import ctypes
 from pathlib import Path
 
+import numpy as np
 import pytest
-from fmpy import extract, read_model_description
+from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi3 import FMU3Model
 
+from cosim.fmi import load_fmu
 from fmus.casadi_me import export_me_fmu
 from fmus.native_model import tendon_motor_model
 
@@ -35,3 +37,31 @@ def test_get_event_indicators_with_zero_indicators_returns_ok(tendon_motor_me, t
         fmu.terminate()
     finally:
         fmu.freeInstance()
+
+
+def _motor_speed(fmu: Path, h: float, stop: float, **integrator) -> np.ndarray:
+    """Motor speed l1 (rad/s) at every communication point, PWM 150 held on motor l1."""
+    with load_fmu(fmu, "tm", **integrator) as unit:
+        unit.enter_initialization_mode(0.0)
+        unit.exit_initialization_mode()
+        out = [unit.get("motor_speed_l1")]
+        for k in range(round(stop / h)):
+            unit.set("pwm_l1", 150.0)
+            unit.do_step(k * h, h)
+            out.append(unit.get("motor_speed_l1"))
+    return np.array(out)
+
+
+def test_default_me_integration_matches_cvode_on_the_tendon_motor(tendon_motor_me):
+    h, stop = 0.005, 1.0
+    inputs = np.array([(0.0, 150.0)], dtype=[("time", float), ("pwm_l1", float)])
+    cvode = simulate_fmu(str(tendon_motor_me), stop_time=stop, output_interval=h, input=inputs,
+                         fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-10,
+                         output=["motor_speed_l1"])
+    np.testing.assert_allclose(cvode["time"], np.arange(201) * h, rtol=0, atol=1e-12)
+    reference = cvode["motor_speed_l1"]
+    assert np.ptp(reference) > 10.0  # the motor spins up by tens of rad/s
+    error = np.abs(_motor_speed(tendon_motor_me, h, stop) - reference)
+    assert error.max() < 1e-3  # default: Dormand-Prince, rtol 1e-6, atol 1e-8
+    rk4 = np.abs(_motor_speed(tendon_motor_me, h, stop, method="rk4", substeps=1) - reference)
+    assert rk4.max() > 1.0  # one RK4 step per 5 ms does not resolve the motor's dynamics

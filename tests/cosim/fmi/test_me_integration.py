@@ -7,7 +7,15 @@ import math
 import numpy as np
 import pytest
 
-from cosim.fmi.me_integration import IntegratorOptions, MEState, advance, crossed, locate, rk4_step
+from cosim.fmi.me_integration import (
+    IntegratorOptions,
+    MEState,
+    advance,
+    crossed,
+    dopri_step,
+    locate,
+    rk4_step,
+)
 
 
 class Decay:
@@ -59,7 +67,7 @@ def test_locate_bisects_a_linear_crossing_to_tolerance() -> None:
     assert 0.3 <= t < 0.3 + 1e-12 and x[0] == t
 
 
-@pytest.mark.parametrize("method", ["rk4", "scipy"])
+@pytest.mark.parametrize("method", ["dopri5", "rk4", "scipy"])
 def test_a_state_event_inside_a_step_is_located_and_handled(method: str) -> None:
     model = Decay()
     st = start(model)
@@ -78,7 +86,58 @@ def test_a_time_event_ends_a_piece_exactly() -> None:
 
 
 def test_options_are_checked() -> None:
-    with pytest.raises(ValueError, match="'rk4' or 'scipy'"):
+    with pytest.raises(ValueError, match="one of dopri5, rk4, scipy, not 'euler'"):
         IntegratorOptions(method="euler")
+    with pytest.raises(ValueError, match="rtol and atol must be > 0"):
+        IntegratorOptions(rtol=0.0)
     with pytest.raises(ValueError, match="substeps"):
         IntegratorOptions(substeps=0)
+
+
+class Oscillator:
+    """x'' = -w^2 x (states x, v), no events: x(t) = cos(w t), v(t) = -w sin(w t)."""
+
+    def __init__(self, w: float) -> None:
+        self.w = w
+
+    def derivatives(self, t: float, x: np.ndarray) -> np.ndarray:
+        return np.array([x[1], -self.w**2 * x[0]])
+
+    def indicators(self, t: float, x: np.ndarray) -> np.ndarray:
+        return np.zeros(0)
+
+    def commit(self, t: float, x: np.ndarray) -> bool:
+        return False
+
+
+def test_dopri_step_is_exact_to_fifth_order_on_exp() -> None:
+    h = 0.1
+    x1, err, k7 = dopri_step(Decay(), 0.0, np.array([1.0]), h, np.array([-1.0]))
+    assert x1[0] == pytest.approx(math.exp(-h), abs=2 * h**6 / 720)
+    assert abs(err[0]) < h**5 / 120 and k7[0] == -x1[0]
+
+
+@pytest.mark.parametrize("rtol", [1e-4, 1e-6, 1e-8])
+def test_dopri5_meets_its_tolerance_on_a_fast_oscillator(rtol: float) -> None:
+    # 50 communication steps of 20 ms over 1 s, w = 60 rad/s: ~10 periods, 1.2 rad per step,
+    # which one RK4 step per communication step resolves badly; dopri5's error stays near rtol
+    model, w, h = Oscillator(60.0), 60.0, 0.02
+    opts = IntegratorOptions(rtol=rtol, atol=rtol * 1e-2)
+    st = MEState(t=0.0, x=np.array([1.0, 0.0]), z=np.zeros(0))
+    worst = 0.0
+    for k in range(50):
+        advance(model, st, (k + 1) * h, opts)
+        t = (k + 1) * h
+        worst = max(worst, abs(st.x[0] - math.cos(w * t)))
+    assert st.t == pytest.approx(1.0, abs=1e-15)
+    assert worst < 50 * rtol
+    rk4 = MEState(t=0.0, x=np.array([1.0, 0.0]), z=np.zeros(0))
+    for k in range(50):
+        advance(model, rk4, (k + 1) * h, IntegratorOptions(method="rk4"))
+    assert abs(rk4.x[0] - math.cos(w)) > 0.1
+
+
+def test_options_describe_the_accuracy() -> None:
+    assert IntegratorOptions().describe() == \
+        "Dormand-Prince 5(4), rtol 1e-06, atol 1e-08 (error-controlled)"
+    assert "no error control" in IntegratorOptions(method="rk4", substeps=4).describe()

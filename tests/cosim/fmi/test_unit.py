@@ -104,16 +104,16 @@ def test_me_rk4_converges_with_order_four(msd_me_fmu: Path) -> None:
     errors = []
     with FMUArchive(msd_me_fmu) as archive:
         for h in (0.1, 0.05, 0.025):
-            with load_fmu(archive, "msd") as unit:
+            with load_fmu(archive, "msd", method="rk4") as unit:
                 errors.append(abs(run(unit, ["x"], 2.0, h)[-1, 0] - msd_exact(2.0)))
     orders = [math.log2(a / b) for a, b in zip(errors, errors[1:], strict=False)]
     assert all(3.7 < p < 4.3 for p in orders), (errors, orders)
 
 
 def test_me_rk4_substeps_equal_smaller_communication_steps(msd_me_fmu: Path) -> None:
-    with load_fmu(msd_me_fmu, "a", substeps=4) as unit:
+    with load_fmu(msd_me_fmu, "a", method="rk4", substeps=4) as unit:
         coarse = run(unit, ["x", "v"], 1.0, 0.1)[-1]
-    with load_fmu(msd_me_fmu, "b") as unit:
+    with load_fmu(msd_me_fmu, "b", method="rk4") as unit:
         fine = run(unit, ["x", "v"], 1.0, 0.025)[-1]
     np.testing.assert_allclose(coarse, fine, rtol=0, atol=1e-12)
 
@@ -124,16 +124,25 @@ def test_me_force_input_moves_the_equilibrium(msd_me_fmu: Path) -> None:
     assert x == pytest.approx(2.0 / 4.0, abs=1e-6)  # F / k
 
 
+@pytest.mark.parametrize("rtol", [1e-5, 1e-7, 1e-9])
+def test_the_default_me_integrator_meets_its_tolerance(msd_me_fmu: Path, rtol: float) -> None:
+    with load_fmu(msd_me_fmu, "msd", rtol=rtol, atol=rtol * 1e-2) as unit:
+        assert unit.integrator.method == "dopri5"
+        x = run(unit, ["x"], 2.0, 0.1)[:, 0]
+    exact = [msd_exact(t) for t in np.arange(21) * 0.1]
+    assert np.max(np.abs(x - exact)) < 10 * rtol
+
+
 def test_me_scipy_integrator_is_selectable_and_accurate(msd_me_fmu: Path) -> None:
     with load_fmu(msd_me_fmu, "msd", method="scipy", rtol=1e-10, atol=1e-12) as unit:
         x_scipy = run(unit, ["x"], 2.0, 0.1)[-1, 0]
-    with load_fmu(msd_me_fmu, "msd", substeps=1) as unit:
+    with load_fmu(msd_me_fmu, "msd", method="rk4", substeps=1) as unit:
         x_rk4 = run(unit, ["x"], 2.0, 0.1)[-1, 0]
     assert abs(x_scipy - msd_exact(2.0)) < 1e-8
     assert abs(x_rk4 - msd_exact(2.0)) > 1e-6  # the two really are different integrators
 
 
-@pytest.mark.parametrize("method, tol", [("rk4", 1e-9), ("scipy", 1e-6)])
+@pytest.mark.parametrize("method, tol", [("dopri5", 1e-9), ("rk4", 1e-9), ("scipy", 1e-6)])
 def test_a_state_event_is_located_within_tolerance(ball_me_fmu: Path, method: str,
                                                    tol: float) -> None:
     t_hit = math.sqrt(2.0 / G)  # h(0) = 1 m, free fall
@@ -155,7 +164,7 @@ def test_the_ball_bounces_once_per_impact(ball_me_fmu: Path) -> None:
     np.testing.assert_allclose(times, expected, atol=1e-8)
 
 
-@pytest.mark.parametrize("method", ["rk4", "scipy"])
+@pytest.mark.parametrize("method", ["dopri5", "rk4", "scipy"])
 def test_fmi2_me_time_and_state_events_are_handled(switch_me_fmu2: Path, method: str) -> None:
     with load_fmu(switch_me_fmu2, "switch", method=method) as unit:
         x = run(unit, ["x"], 1.0, 0.01)[:, 0]
