@@ -21,7 +21,6 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 from cosim.errors import AlgebraicLoopError, SystemDefinitionError
@@ -129,13 +128,6 @@ class System:
         self._connections: list[Connection] = []
         self._fed: dict[tuple[str, str], str] = {}
         self._parameters: dict[tuple[str, str], ParameterValue] = {}
-
-    @classmethod
-    def from_toml(cls, path: str | Path) -> System:
-        """The System described by a TOML system file (see :mod:`cosim.system_file`)."""
-        from cosim.system_file import load_system_file
-
-        return load_system_file(path).system
 
     # -- definition ------------------------------------------------------------------------------
     def add_unit(self, unit: Unit, rate: int = 1) -> Unit:

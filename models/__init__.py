@@ -1,12 +1,8 @@
 """Physical models as units: the Exudyn biped plant, tendon-motor dynamics, parameter sets."""
 
-from pathlib import Path
-
-PARAMS_DIR = Path(__file__).parent / "params"
-PAPER_BIPED = PARAMS_DIR / "paper_biped.toml"
-
-from models.biped import BipedPlant  # noqa: E402
-from models.biped_params import BipedParameters, load_biped_parameters  # noqa: E402
+from models.biped import BipedPlant
+from models.biped_params import BipedParameters, load_biped_parameters
+from models.parameter_files import PAPER_BIPED, PARAMS_DIR
 
 # tendon-motor unit and pictures, imported on first use (casadi / matplotlib load only if needed)
 _LAZY = {

@@ -98,7 +98,7 @@ class BipedPlant(PythonUnit):
                  mode: str = "monolithic", **parameter_overrides: Any) -> None:
         if mode not in ("monolithic", "split"):
             raise InputError(f"mode must be 'monolithic' or 'split', got {mode!r}", unit=name)
-        from models import PAPER_BIPED
+        from models.parameter_files import PAPER_BIPED
 
         source = PAPER_BIPED if params is None else params
         self._base = load_biped_parameters(

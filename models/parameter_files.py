@@ -1,0 +1,7 @@
+"""The parameter files packaged with the models (TOML, SI units), by name."""
+
+from pathlib import Path
+
+PARAMS_DIR = Path(__file__).parent / "params"
+PAPER_BIPED = PARAMS_DIR / "paper_biped.toml"
+"""The paper's biped: geometry, masses, motors, tendons, ground (each value with its source)."""

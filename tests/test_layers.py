@@ -1,0 +1,144 @@
+"""The import graph of the packages, read from their source: no cycle between modules and no
+import that runs up the layers cosim < models < controllers < fmus < experiments.
+
+Every ``import`` statement counts, at module level or inside a function (a deferred import is
+still a dependency). The one exception to the layering: controllers may import the leg's
+geometry and kinematics module of models (data and pure functions), never anything else there.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+LAYERS = ("cosim", "models", "controllers", "fmus", "experiments")
+RANK = {package: rank for rank, package in enumerate(LAYERS)}
+CONTROLLERS_MAY_IMPORT = ("models.leg_geometry",)
+"""The modules of models that controllers may import: the leg's geometry and kinematics."""
+
+
+def module_files(root: Path = ROOT) -> dict[str, Path]:
+    """Dotted module name -> source file, for every module of the layered packages."""
+    out = {}
+    for package in LAYERS:
+        for file in sorted((root / package).rglob("*.py")):
+            parts = file.relative_to(root).with_suffix("").parts
+            out[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = file
+    return out
+
+
+def imports_of(name: str, file: Path, modules: set[str]) -> set[str]:
+    """The project modules that module ``name`` imports (``from a import b`` counts ``a.b``
+    when ``a.b`` is a module, else ``a``)."""
+    package = name if file.name == "__init__.py" else name.rpartition(".")[0]
+    found: set[str] = set()
+    for node in ast.walk(ast.parse(file.read_text(encoding="utf-8"), str(file))):
+        if isinstance(node, ast.Import):
+            found.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                anchor = package.split(".")[: len(package.split(".")) - node.level + 1]
+                base = ".".join([*anchor, base] if base else anchor)
+            found.add(base)
+            found.update(f"{base}.{alias.name}" for alias in node.names)
+    return {m for m in found if m in modules and m != name}
+
+
+def import_graph(root: Path = ROOT) -> dict[str, set[str]]:
+    files = module_files(root)
+    return {name: imports_of(name, file, set(files)) for name, file in files.items()}
+
+
+def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """Strongly connected sets of two or more modules (Tarjan, iterative)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    out: list[list[str]] = []
+    for root in sorted(graph):
+        if root in index:
+            continue
+        index[root] = low[root] = len(index)
+        stack.append(root)
+        on_stack.add(root)
+        work = [(root, iter(sorted(graph[root])))]
+        while work:
+            node, children = work[-1]
+            child = next(children, None)
+            if child is None:
+                work.pop()
+                if work:
+                    low[work[-1][0]] = min(low[work[-1][0]], low[node])
+                if low[node] == index[node]:
+                    component = []
+                    while True:
+                        member = stack.pop()
+                        on_stack.discard(member)
+                        component.append(member)
+                        if member == node:
+                            break
+                    if len(component) > 1:
+                        out.append(sorted(component))
+            elif child not in index:
+                index[child] = low[child] = len(index)
+                stack.append(child)
+                on_stack.add(child)
+                work.append((child, iter(sorted(graph[child]))))
+            elif child in on_stack:
+                low[node] = min(low[node], index[child])
+    return out
+
+
+def upward(graph: dict[str, set[str]]) -> list[str]:
+    """Every import that runs against the layer order, as ``"importer -> imported"``."""
+    out = []
+    for name, deps in sorted(graph.items()):
+        layer = name.split(".")[0]
+        for dep in sorted(deps):
+            target = dep.split(".")[0]
+            if layer == "controllers" and target == "models":
+                if dep not in CONTROLLERS_MAY_IMPORT:
+                    out.append(f"{name} -> {dep}")
+            elif RANK[target] > RANK[layer]:
+                out.append(f"{name} -> {dep}")
+    return out
+
+
+@pytest.fixture(scope="module")
+def graph() -> dict[str, set[str]]:
+    return import_graph()
+
+
+def test_the_graph_covers_every_package(graph):
+    assert {name.split(".")[0] for name in graph} == set(LAYERS)
+    assert "fmus.registry" in graph["fmus.python_export"]
+
+
+def test_no_two_modules_import_each_other_through_any_chain(graph):
+    assert cycles(graph) == []
+
+
+def test_no_module_imports_a_higher_layer(graph):
+    assert upward(graph) == []
+
+
+def test_a_cycle_and_an_upward_import_are_found(tmp_path):
+    """The checks on a tree written for the purpose: each must see what it is meant to see."""
+    for package in LAYERS:
+        (tmp_path / package).mkdir()
+        (tmp_path / package / "__init__.py").write_text("")
+    (tmp_path / "cosim" / "a.py").write_text("from cosim.b import x\n")
+    (tmp_path / "cosim" / "b.py").write_text("def f():\n    from . import a\n")
+    (tmp_path / "models" / "plant.py").write_text("")
+    (tmp_path / "models" / "leg_geometry.py").write_text("import cosim.a\n")
+    (tmp_path / "controllers" / "c.py").write_text(
+        "import models.leg_geometry\nfrom models import plant\nimport experiments\n")
+    found = import_graph(tmp_path)
+    assert cycles(found) == [["cosim.a", "cosim.b"]]
+    assert upward(found) == ["controllers.c -> experiments", "controllers.c -> models",
+                             "controllers.c -> models.plant"]
