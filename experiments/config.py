@@ -20,7 +20,6 @@ Layout of a config (every key but ``name`` has a default; see ``experiments/conf
     [sweep]       "dotted.config.key" = [values, ...]   (e.g. "plant.tendon_stiffness")
     [reference]   backend, trials, rtol, atol: re-run some trials on the other plant backend
                   and check that every metric agrees (see :class:`ReferenceConfig`)
-    [faults]      fault-injection hook FOR TESTING THE RUNNER ONLY (see :class:`FaultConfig`)
 
 Overrides (``load_config(path, overrides={"babbling.duration_s": 4})``) use the same dotted keys;
 ``*`` stands for every element of a list (``"conditions.*.time_limit_s"``).
@@ -53,7 +52,6 @@ from cosim.errors import ConfigError
 from cosim.toml_file import read_toml
 
 BabblingKind = Literal["naive", "natural"]
-FaultKind = Literal["raise", "abort", "segfault"]
 
 # Bumped when the protocol changes what a trial computes, so old results are not reused.
 # 2: the plant starts resting on its feet where the start pose reaches below the ground, and the
@@ -169,24 +167,6 @@ class ReferenceConfig(_Model):
     atol: float = Field(1e-9, ge=0.0, le=1.0)
 
 
-class FaultSpec(_Model):
-    """Make the trial of (babbling, seed) fail on purpose: raise, ``os.abort()`` or segfault."""
-
-    babbling: BabblingKind
-    seed: int
-    kind: FaultKind
-
-
-class FaultConfig(_Model):
-    """Fault-injection hook for testing the runner's failure handling; never in a study config.
-
-    ``raise`` makes the trial raise an error, ``abort`` calls ``os.abort()`` and ``segfault``
-    dereferences a null pointer via ctypes inside the worker process (a real native crash).
-    """
-
-    trials: tuple[FaultSpec, ...] = ()
-
-
 class ExperimentConfig(_Model):
     """A validated batch config (see the module docstring for the file layout)."""
 
@@ -205,7 +185,6 @@ class ExperimentConfig(_Model):
     reference: ReferenceConfig = Field(default_factory=ReferenceConfig)
     workers: int = Field(2, ge=0, le=1024)
     output_dir: str = "results"
-    faults: FaultConfig = Field(default_factory=FaultConfig)
     _source: str = PrivateAttr("<config>")
 
     @field_validator("seeds")
@@ -235,7 +214,7 @@ class ExperimentConfig(_Model):
         for key, values in v.items():
             if not values:
                 raise ValueError(f"sweep '{key}' has no values")
-            if key.split(".")[0] in ("name", "sweep", "faults", "workers", "output_dir", "seeds",
+            if key.split(".")[0] in ("name", "sweep", "workers", "output_dir", "seeds",
                                      "reference"):
                 raise ValueError(f"sweep '{key}': this key cannot be swept")
         return v
@@ -264,13 +243,6 @@ class ExperimentConfig(_Model):
             if c.id == cid:
                 return c
         raise ConfigError(f"{self.source}: no condition with id {cid}")
-
-    def fault_for(self, babbling: str, seed: int) -> str | None:
-        """The fault kind injected into trial (babbling, seed), or None."""
-        for f in self.faults.trials:
-            if f.babbling == babbling and f.seed == seed:
-                return f.kind
-        return None
 
     def batch_hash(self) -> str:
         """Hash of everything that decides which trials exist and what they compute."""

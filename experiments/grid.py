@@ -42,11 +42,6 @@ class TrialSpec:
     reference_of: str | None = None
     """For a reference trial: the id of the trial it repeats on the reference backend."""
 
-    @property
-    def fault(self) -> str | None:
-        """The injected fault kind (testing hook), or None."""
-        return self.config.fault_for(self.babbling, self.seed)
-
 
 def expand(cfg: ExperimentConfig) -> list[TrialSpec]:
     """All trials of a batch, in a stable order: sweep point, then babbling type, then seed;
@@ -128,11 +123,6 @@ def _trial_config(
 ) -> ExperimentConfig:
     raw = {**base, "seeds": [seed], "reference": {}}  # a trial checks nothing itself
     raw["babbling"] = {**base["babbling"], "types": [babbling]}
-    raw["faults"] = {
-        "trials": [
-            f.model_dump() for f in cfg.faults.trials if f.babbling == babbling and f.seed == seed
-        ]
-    }
     for key, value in point.items():
         apply_override(raw, key, value, origin=f"{cfg.source}: sweep '{key}'")
     return validate_config(raw, origin=cfg.source)

@@ -4,7 +4,8 @@
   each, so the runner always knows which trial a worker runs. A trial that kills its process
   (a native crash, ``os.abort()``) is recorded ``failed`` with the signal, the worker is
   replaced, and the batch goes on. Workers die with the runner (``PR_SET_PDEATHSIG`` on Linux,
-  and a parent watch everywhere).
+  and a parent watch everywhere); asked to stop, a worker returns from its main function and
+  its interpreter ends as any other (a worker that then ends with an error code is reported).
 - ``workers = 0``: in this process, one after another (debugging; a native crash ends the run).
 - Dask (``dask_address``): one task per trial on a ``distributed`` cluster; a worker crash
   surfaces as ``KilledWorker`` and is recorded ``failed``.
@@ -17,6 +18,11 @@ left ``running`` by a runner that was killed. Results do not depend on the backe
 number of workers: every random stream is seeded from the trial seed and torch uses 1 thread.
 Trials are handed out slowest first (:func:`longest_first`), and at the end the reference check
 compares each reference trial with the trial it repeats (``experiments.reference_check``).
+
+What runs one trial is a parameter (``trial``, default :func:`experiments.protocol.run_trial`):
+a function of (spec, progress, trajectory) that returns a ``TrialResult``. For the local and
+Dask backends it must be importable by name (a module-level function), since it is sent to the
+workers by reference.
 """
 
 from __future__ import annotations
@@ -43,9 +49,12 @@ from tqdm import tqdm
 
 from experiments.config import ExperimentConfig
 from experiments.grid import TrialSpec, expand
-from experiments.protocol import TrialResult, design, preload, run_trial
+from experiments.protocol import Progress, TrialResult, design, preload, run_trial
 from experiments.reference_check import ReferenceCheck, check_run
 from experiments.store import ResultStore
+
+TrialFunction = Callable[[TrialSpec, Progress | None, Any], TrialResult]
+"""Runs one trial: ``trial(spec, progress, trajectory) -> TrialResult``."""
 
 PACKAGES = ("tendon-cosim", "numpy", "scipy", "torch", "exudyn", "casadi", "fmpy", "pydantic")
 
@@ -99,8 +108,10 @@ def run_batch(
     dask_address: str | None = None,
     retry_failed: bool = False,
     show_progress: bool = True,
+    trial: TrialFunction = run_trial,
 ) -> BatchSummary:
-    """Run (or resume) every trial of ``cfg`` not yet finished; returns the batch summary."""
+    """Run (or resume) every trial of ``cfg`` not yet finished with ``trial``; returns the batch
+    summary."""
     t0 = time.perf_counter()
     run_dir = Path(out if out is not None else cfg.output_dir) / cfg.name
     specs = expand(cfg)
@@ -114,7 +125,7 @@ def run_batch(
             todo = longest_first([s for s in specs if status[s.trial_id] == "pending"])
             n_workers = cfg.workers if workers is None else workers
             backend = _backend(n_workers, dask_address)
-            events = backend(todo, Designs(todo))
+            events = backend(todo, Designs(todo), trial)
             _drive(store, events, len(specs), len(specs) - len(todo), show_progress)
             counts = store.counts()
             reference = check_run(store.trials(), cfg.reference.rtol, cfg.reference.atol)
@@ -240,26 +251,32 @@ TrajectoryOf = Callable[[TrialSpec], Any]
 
 def _backend(
     workers: int, dask_address: str | None
-) -> Callable[[list[TrialSpec], TrajectoryOf], Iterator[Event]]:
+) -> Callable[[list[TrialSpec], TrajectoryOf, TrialFunction], Iterator[Event]]:
     if dask_address is not None:
-        return lambda specs, trajectory_of: run_on_dask(specs, trajectory_of, dask_address)
+        return lambda specs, trajectory_of, trial: run_on_dask(
+            specs, trajectory_of, dask_address, trial)
     if workers == 0:
         return run_inline
-    return lambda specs, trajectory_of: run_on_processes(specs, trajectory_of, workers)
+    return lambda specs, trajectory_of, trial: run_on_processes(
+        specs, trajectory_of, workers, trial)
 
 
 # -- a trial, wherever it runs ------------------------------------------------------------------
 def execute(
-    spec: TrialSpec, trajectory: Any, progress: Callable[[str], None] | None = None
+    spec: TrialSpec,
+    trajectory: Any,
+    progress: Progress | None = None,
+    trial: TrialFunction = run_trial,
 ) -> tuple[str, Any]:
-    """Run one trial; ``("done", TrialResult)`` or ``("failed", (error text, durations))``.
+    """Run one trial with ``trial``; ``("done", TrialResult)`` or ``("failed", (error text,
+    durations))``.
 
     Every error a trial raises (a diverged plant, bad data, a bug) is recorded, not re-raised:
     one trial's failure must not stop the batch. The text ends with the traceback's last lines.
     """
     t0 = time.perf_counter()
     try:
-        return "done", run_trial(spec, progress, trajectory)
+        return "done", trial(spec, progress, trajectory)
     except Exception as exc:  # recorded in the store, with its traceback
         tb = "".join(traceback.format_exception(exc)[-6:])
         return "failed", (f"{type(exc).__name__}: {exc}\n{tb}", {"total": time.perf_counter() - t0})
@@ -273,24 +290,25 @@ def _events_of(spec: TrialSpec, outcome: tuple[str, Any], worker: str) -> Event:
     return Event("failed", spec.trial_id, worker, text=text, durations=durations)
 
 
-def run_inline(specs: list[TrialSpec], trajectory_of: TrajectoryOf) -> Iterator[Event]:
+def run_inline(specs: list[TrialSpec], trajectory_of: TrajectoryOf,
+               trial: TrialFunction = run_trial) -> Iterator[Event]:
     """Run trials one after another in this process."""
     for spec in specs:
         trajectory = trajectory_of(spec)
         yield Event("started", spec.trial_id, "inline")
-        yield _events_of(spec, execute(spec, trajectory), "inline")
+        yield _events_of(spec, execute(spec, trajectory, trial=trial), "inline")
 
 
 # -- local worker processes ---------------------------------------------------------------------
 class _Worker:
     """One spawned worker process and the pipe it talks through."""
 
-    def __init__(self, ctx: Any, number: int) -> None:
+    def __init__(self, ctx: Any, number: int, trial: TrialFunction) -> None:
         self.name = f"local-{number}"
         self.conn, child = ctx.Pipe(duplex=True)
         self.process = ctx.Process(
             target=worker_main,
-            args=(child, os.getpid()),
+            args=(child, os.getpid(), trial),
             name=f"tendon-cosim-{self.name}",
             daemon=True,
         )
@@ -323,12 +341,13 @@ class _Worker:
 
 
 def run_on_processes(
-    specs: list[TrialSpec], trajectory_of: TrajectoryOf, workers: int
+    specs: list[TrialSpec], trajectory_of: TrajectoryOf, workers: int,
+    trial: TrialFunction = run_trial,
 ) -> Iterator[Event]:
     """Run trials on ``workers`` spawned processes; a crashed worker fails only its trial."""
     ctx = mp.get_context("spawn")
     queue = list(reversed(specs))
-    pool = [_Worker(ctx, i + 1) for i in range(min(workers, len(specs)))]
+    pool = [_Worker(ctx, i + 1, trial) for i in range(min(workers, len(specs)))]
     started = len(pool)
     try:
         while queue or any(w.task for w in pool):
@@ -348,7 +367,7 @@ def run_on_processes(
                     if event.kind == "failed" and not w.process.is_alive():
                         w.stop()
                         started += 1
-                        pool[pool.index(w)] = _Worker(ctx, started)
+                        pool[pool.index(w)] = _Worker(ctx, started, trial)
     finally:
         for w in pool:  # all at once: each takes ~1 s to exit, they need not queue for it
             w.ask_to_stop()
@@ -386,23 +405,17 @@ def _death(code: int | None) -> str:
     return f"worker process exited with code {code} while running this trial"
 
 
-def worker_main(conn: Connection, parent_pid: int) -> None:
-    """Body of a worker process: receive (spec, trajectory), run, send the outcome; None stops.
-
-    It ends with ``os._exit``: a worker holds nothing to flush but its standard streams, and the
-    interpreter's own teardown (torch, Exudyn, numba) took about a second per batch.
-    """
+def worker_main(conn: Connection, parent_pid: int, trial: TrialFunction = run_trial) -> None:
+    """Body of a worker process: receive (spec, trajectory), run ``trial``, send the outcome;
+    None stops it, and it returns."""
     _die_with_parent(parent_pid)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     preload()
-    _serve(conn)
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(0)
+    _serve(conn, trial)
 
 
-def _serve(conn: Connection) -> None:
+def _serve(conn: Connection, trial: TrialFunction) -> None:
     """Run the trials the runner sends until it sends None or the pipe closes."""
     while True:
         try:
@@ -416,7 +429,7 @@ def _serve(conn: Connection) -> None:
         def progress(text: str, trial_id: str = spec.trial_id) -> None:
             conn.send(("phase", trial_id, text))
 
-        kind, payload = execute(spec, trajectory, progress)
+        kind, payload = execute(spec, trajectory, progress, trial)
         conn.send((kind, spec.trial_id, payload))
 
 
@@ -428,7 +441,7 @@ def _die_with_parent(parent_pid: int) -> None:
     def watch() -> None:
         while os.getppid() == parent_pid:
             time.sleep(1.0)
-        os._exit(1)
+        os.kill(os.getpid(), signal.SIGKILL)  # the runner is gone: no one reads this trial
 
     threading.Thread(target=watch, daemon=True, name="parent-watch").start()
 
@@ -438,7 +451,8 @@ PROGRESS_TOPIC = "tendon-cosim-trial-phase"
 """Dask event topic of the trials' phase reports: ``(trial_id, text)`` messages."""
 
 
-def dask_task(spec: TrialSpec, trajectory: Any) -> tuple[str, Any]:
+def dask_task(spec: TrialSpec, trajectory: Any,
+              trial: TrialFunction = run_trial) -> tuple[str, Any]:
     """The function a Dask worker runs for one trial (single-threaded numerics); its phase
     reports go to the client as events on :data:`PROGRESS_TOPIC`."""
     from distributed import get_worker
@@ -448,11 +462,12 @@ def dask_task(spec: TrialSpec, trajectory: Any) -> tuple[str, Any]:
     def progress(text: str) -> None:
         worker.log_event(PROGRESS_TOPIC, (spec.trial_id, text))
 
-    return execute(spec, trajectory, progress)
+    return execute(spec, trajectory, progress, trial)
 
 
 def run_on_dask(
-    specs: list[TrialSpec], trajectory_of: TrajectoryOf, address: str
+    specs: list[TrialSpec], trajectory_of: TrajectoryOf, address: str,
+    trial: TrialFunction = run_trial,
 ) -> Iterator[Event]:
     """Run trials as tasks on the Dask scheduler at ``address``; KilledWorker fails the trial.
 
@@ -473,8 +488,8 @@ def run_on_dask(
 
         def submit() -> Event:
             spec = queue.pop()
-            fut = client.submit(dask_task, spec, trajectory_of(spec), key=f"trial-{spec.trial_id}",
-                                pure=False, retries=0)
+            fut = client.submit(dask_task, spec, trajectory_of(spec), trial,
+                                key=f"trial-{spec.trial_id}", pure=False, retries=0)
             futures[fut] = spec
             running.add(fut)
             return Event("started", spec.trial_id, f"dask {address}")

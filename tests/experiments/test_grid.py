@@ -53,12 +53,6 @@ def test_hash_follows_parameter_file_content_not_its_path(tmp_path):
     assert expand(config())[0].config_hash != changed[0].config_hash
 
 
-def test_fault_hook_selects_one_trial():
-    specs = expand(config(faults={"trials": [{"babbling": "natural", "seed": 2, "kind": "raise"}]}))
-    assert [(s.babbling, s.seed) for s in specs if s.fault] == [("natural", 2)]
-    assert [s.fault for s in specs if s.fault] == ["raise"]
-
-
 def test_reference_trials_repeat_evenly_spaced_trials_on_the_other_backend():
     cfg = config(plant={"backend": "compiled"}, reference={"trials": 2},
                  sweep={"plant.tendon_stiffness": [1e3, 1e4]})

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from experiments.grid import expand
-from experiments.protocol import InjectedFault, run_trial, training_data, trial_seeds
+from experiments.protocol import run_trial, training_data, trial_seeds
 
 from .conftest import tiny_config
 
@@ -95,14 +95,6 @@ def test_phases_are_reported_in_protocol_order(result):
     order = [names.index(n) for n in ("babbling", "training", "c1", "c2", "c3", "metrics")]
     assert order == sorted(order)
     assert {"babbling", "training", "metrics"} <= set(res.durations)
-
-
-def test_raise_fault_hook_raises_from_the_trial():
-    spec = expand(tiny_config(seeds=[0], **{"babbling.types": ["naive"],
-                                            "faults.trials": [{"babbling": "naive", "seed": 0,
-                                                               "kind": "raise"}]}))[0]
-    with pytest.raises(InjectedFault, match="fault injected"):
-        run_trial(spec)
 
 
 def test_trial_refuses_a_parameter_file_changed_after_the_batch_started():

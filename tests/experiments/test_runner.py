@@ -22,9 +22,7 @@ from experiments.store import ResultStore
 from experiments.summary import summarise_run
 
 from .conftest import TINY, tiny_config
-
-FAULTS = [{"babbling": "naive", "seed": 2, "kind": "raise"},
-          {"babbling": "natural", "seed": 2, "kind": "abort"}]
+from .failing_trials import fail_seed_2, segfault
 
 
 def metrics_by_id(run_dir: Path) -> dict[str, dict]:
@@ -36,8 +34,8 @@ def metrics_by_id(run_dir: Path) -> dict[str, dict]:
 def parallel(tmp_path_factory):
     """Seeds 0-2 on 2 local workers; seed 2 raises (naive) or aborts its worker (natural)."""
     out = tmp_path_factory.mktemp("parallel")
-    cfg = tiny_config(seeds=[0, 1, 2], **{"faults.trials": FAULTS})
-    summary = run_batch(cfg, workers=2, out=out, show_progress=False)
+    cfg = tiny_config(seeds=[0, 1, 2])
+    summary = run_batch(cfg, workers=2, out=out, show_progress=False, trial=fail_seed_2)
     return cfg, summary
 
 
@@ -62,7 +60,7 @@ def test_trial_that_raises_is_recorded_with_its_error(parallel):
     _, summary = parallel
     with ResultStore(summary.run_dir) as st:
         [row] = [r for r in st.trials(status="failed") if r.babbling == "naive"]
-    assert row.error.startswith("InjectedFault: fault injected")
+    assert row.error.startswith("TrialFailure: trial made to fail by the test")
     assert "Traceback" in row.error
 
 
@@ -74,6 +72,15 @@ def test_trial_that_kills_its_worker_is_recorded_failed_with_the_signal(parallel
     assert not st.series_path(row.trial_id).exists()
 
 
+def test_trial_that_segfaults_is_recorded_failed_and_the_batch_goes_on(tmp_path):
+    cfg = tiny_config(seeds=[0, 1], **{"babbling.types": ["naive"]})
+    summary = run_batch(cfg, workers=1, out=tmp_path, show_progress=False, trial=segfault)
+    assert summary.counts["failed"] == 2
+    with ResultStore(summary.run_dir) as st:
+        errors = [r.error for r in st.trials(status="failed")]
+    assert all("killed by SIGSEGV" in e for e in errors), errors
+
+
 def test_serial_and_parallel_runs_give_identical_metrics(parallel, serial):
     par, ser = metrics_by_id(parallel[1].run_dir), metrics_by_id(serial.run_dir)
     assert set(ser) <= set(par) and len(ser) == 4
@@ -83,7 +90,8 @@ def test_serial_and_parallel_runs_give_identical_metrics(parallel, serial):
 
 def test_rerun_skips_finished_trials(parallel):
     cfg, summary = parallel
-    again = run_batch(cfg, workers=2, out=summary.run_dir.parent, show_progress=False)
+    again = run_batch(cfg, workers=2, out=summary.run_dir.parent, show_progress=False,
+                      trial=fail_seed_2)
     assert (again.ran, again.skipped) == (0, 6)
     assert again.counts == summary.counts
 
@@ -102,20 +110,18 @@ def test_dask_cluster_on_loopback_runs_a_batch_with_the_same_metrics(serial, tmp
     import dask
     from distributed import LocalCluster
 
-    faults = [{"babbling": "naive", "seed": 2, "kind": "raise"},
-              {"babbling": "natural", "seed": 2, "kind": "abort"}]
-    cfg = tiny_config(seeds=[1, 2], **{"faults.trials": faults})
+    cfg = tiny_config(seeds=[1, 2])
     with dask.config.set({"distributed.scheduler.allowed-failures": 0}), LocalCluster(
         n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1",
         dashboard_address=":0",
     ) as cluster:
         assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
         summary = run_batch(cfg, out=tmp_path, dask_address=cluster.scheduler_address,
-                            show_progress=False)
+                            show_progress=False, trial=fail_seed_2)
     assert summary.counts["done"] == 2 and summary.counts["failed"] == 2
     with ResultStore(summary.run_dir) as st:
         errors = {r.babbling: r.error for r in st.trials(status="failed")}
-    assert errors["naive"].startswith("InjectedFault")
+    assert errors["naive"].startswith("TrialFailure")
     assert errors["natural"].startswith("KilledWorker")
     dask_metrics, ref = metrics_by_id(summary.run_dir), metrics_by_id(serial.run_dir)
     for trial_id, metrics in dask_metrics.items():

@@ -9,6 +9,7 @@ from click.testing import CliRunner
 from experiments.cli import cli
 from experiments.runner import run_batch
 from tests.experiments.conftest import tiny_config
+from tests.experiments.failing_trials import always_raise
 
 
 def test_report_prints_the_path_of_the_html_it_wrote(tiny_sweep_run, tmp_path):
@@ -29,10 +30,9 @@ def test_report_of_a_directory_without_results_exits_non_zero_naming_it(tmp_path
 
 
 def test_report_of_a_run_whose_trials_all_failed_names_the_failure(tmp_path):
-    faults = [{"babbling": b, "seed": 0, "kind": "raise"} for b in ("naive", "natural")]
-    cfg = tiny_config(seeds=[0], **{"faults.trials": faults})
-    summary = run_batch(cfg, workers=0, out=tmp_path, show_progress=False)
+    cfg = tiny_config(seeds=[0])
+    summary = run_batch(cfg, workers=0, out=tmp_path, show_progress=False, trial=always_raise)
     result = CliRunner().invoke(cli, ["report", str(summary.run_dir)])
     assert result.exit_code == 1
     assert "no finished trials to report" in result.output
-    assert "failed 2" in result.output and "fault injected" in result.output
+    assert "failed 2" in result.output and "made to fail by the test" in result.output

@@ -1,0 +1,43 @@
+"""Trial functions that fail on purpose, handed to the batch runner by its tests.
+
+Module-level functions, so that worker processes and Dask workers import them by name. Each
+fails in one way the runner must survive: an error raised from the trial, ``os.abort()`` in the
+process that runs it, or a null-pointer read through ctypes (a real segmentation fault).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+from typing import Any
+
+from cosim.errors import CosimError
+from experiments.grid import TrialSpec
+from experiments.protocol import Progress, TrialResult, run_trial
+
+
+class TrialFailure(CosimError):
+    """The error a test trial raises on purpose."""
+
+
+def fail_seed_2(spec: TrialSpec, progress: Progress | None = None,
+                trajectory: Any = None) -> TrialResult:
+    """Seed 2 fails (naive: raises; natural: aborts its process); every other trial runs."""
+    if spec.seed == 2:
+        if spec.babbling == "naive":
+            raise TrialFailure("trial made to fail by the test: raise")
+        os.abort()
+    return run_trial(spec, progress, trajectory)
+
+
+def always_raise(spec: TrialSpec, progress: Progress | None = None,
+                 trajectory: Any = None) -> TrialResult:
+    """Every trial raises."""
+    raise TrialFailure(f"trial made to fail by the test: raise ({spec.trial_id})")
+
+
+def segfault(spec: TrialSpec, progress: Progress | None = None,
+             trajectory: Any = None) -> TrialResult:
+    """Every trial reads address 0: the process dies of SIGSEGV."""
+    ctypes.string_at(0)
+    raise AssertionError("unreachable: reading address 0 returned")
