@@ -20,9 +20,7 @@ Sweep points share the seed on purpose (common random numbers across the swept p
 
 from __future__ import annotations
 
-import ctypes
 import hashlib
-import os
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
@@ -30,8 +28,9 @@ from typing import Any
 
 import numpy as np
 
-from cosim.errors import ConfigError, CosimError, MetricInputError
+from cosim.errors import ConfigError, MetricInputError
 from cosim.parameters import ParameterSet, load_parameters
+from cosim.unit import Unit
 from experiments.config import ExperimentConfig, build_dataclass
 from experiments.grid import TrialSpec
 
@@ -47,10 +46,6 @@ DESIRED = tuple(f"q_des_{j}_{leg}" for leg in LEGS for j in ("hip", "knee"))
 PROGRESS_EVERY_S = 5.0  # simulated seconds between progress reports inside a phase
 
 Progress = Callable[[str], None]
-
-
-class InjectedFault(CosimError):
-    """Raised by the ``raise`` fault-injection hook (testing the runner only)."""
 
 
 @dataclass
@@ -96,8 +91,6 @@ def run_trial(
 ) -> TrialResult:
     """Run one trial end to end; ``trajectory`` may be passed in when designed once per batch."""
     report = progress or (lambda text: None)
-    if spec.fault is not None:
-        inject_fault(spec.fault)
     _limit_threads()
     cfg = spec.config
     params = _parameters_as_hashed(spec)
@@ -144,29 +137,26 @@ def preload() -> None:
 
 
 # -- stages -------------------------------------------------------------------------------------
-def make_plant(cfg: ExperimentConfig, params: ParameterSet) -> Any:
-    from models.biped import BipedPlant
+def make_plant(cfg: ExperimentConfig, params: ParameterSet) -> Unit:
+    """The trial's plant, from the unit registry: the config's mode, backend and overrides."""
+    from fmus.registry import UNITS
 
-    return BipedPlant(
-        "plant",
-        params=params,
-        mode=cfg.plant.mode,
-        backend=cfg.plant.backend,
-        **cfg.plant.overrides(),
-    )
+    args = {"parameter_file": params, "mode": cfg.plant.mode, "backend": cfg.plant.backend}
+    return UNITS.build("plant", "plant", {**args, **cfg.plant.overrides()})
 
 
 def run_babbling(
     cfg: ExperimentConfig, params: ParameterSet, kind: str, seed: int, report: Progress
 ) -> dict[str, np.ndarray]:
     """Babble in the air for the configured duration; recorded columns at every control step."""
-    from controllers.babbling import BabblingUnit
     from cosim.system import System
+    from fmus.registry import UNITS
 
     options = getattr(cfg.babbling, kind)
     babbler_cfg = build_dataclass(f"babbling.{kind}", options, cfg.source) if options else None
     system = System("babbling")
-    system.add_unit(BabblingUnit("babbler", kind=kind, seed=seed, legs=LEGS, cfg=babbler_cfg))
+    system.add_unit(UNITS.build(f"babbling-{kind}", "babbler",
+                                {"seed": seed, "legs": LEGS, "config": babbler_cfg}))
     system.add_unit(make_plant(cfg, params))
     for name in PWM:
         system.connect(f"babbler.{name}", f"plant.{name}")
@@ -207,13 +197,12 @@ def run_tracking(
     report: Progress,
 ) -> dict[str, np.ndarray]:
     """Track the path with the hip at the condition's height; stop at the success distance."""
-    from controllers.tracking import TrackingUnit
     from cosim.system import System
+    from fmus.registry import UNITS
 
     system = System(f"condition_{cond.id}")
-    system.add_unit(
-        TrackingUnit("tracker", trajectory, maps=maps, phase_offset=cfg.tracking.phase_offset)
-    )
+    system.add_unit(UNITS.build("tracking", "tracker", {
+        "weights": maps, "trajectory": trajectory, "phase_offset": cfg.tracking.phase_offset}))
     system.add_unit(make_plant(cfg, params))
     for name in PWM:
         system.connect(f"tracker.{name}", f"plant.{name}")
@@ -379,14 +368,3 @@ def _limit_threads() -> None:
     import torch
 
     torch.set_num_threads(1)
-
-
-def inject_fault(kind: str) -> None:
-    """The fault-injection hook (testing only): raise, ``os.abort()``, or a null dereference."""
-    if kind == "raise":
-        raise InjectedFault("fault injected by the config's [faults] hook: raise")
-    if kind == "abort":
-        os.abort()
-    if kind == "segfault":
-        ctypes.string_at(0)
-    raise InjectedFault(f"unknown fault kind '{kind}'")
