@@ -26,6 +26,7 @@ from cosim.errors import (
     TrainingDataError,
     TrajectoryInfeasibleError,
     UnitError,
+    UnitKindError,
     UnsafeArchiveError,
 )
 from cosim.fmu import Finding, load_fmu, validate_fmu
@@ -36,9 +37,12 @@ from cosim.me_integration import IntegratorOptions
 from cosim.model_description import FMUDescription, read_description
 from cosim.parameters import ParameterSet, Quantity, load_parameters
 from cosim.recorder import Recorder
-from cosim.ssp import SSPSystem, read_ssp, write_ssp
+from cosim.registry import UnitKind, UnitRegistry
+from cosim.scenario import DefaultExperiment, Scenario
+from cosim.scenario_loader import load_scenario, read_scenario
+from cosim.ssp import read_ssp, write_ssp
 from cosim.system import BuiltSystem, System
-from cosim.system_file import SystemFile, load_system_file
+from cosim.system_file import load_system_file
 from cosim.unit import Phase, PythonUnit, Unit
 from cosim.variables import Variable
 
@@ -48,6 +52,7 @@ __all__ = [
     "CapabilityError",
     "ConfigError",
     "CosimError",
+    "DefaultExperiment",
     "ExtractionLimits",
     "FMUArchive",
     "FMUDescription",
@@ -70,24 +75,28 @@ __all__ = [
     "Recorder",
     "RenderError",
     "ReportError",
+    "Scenario",
     "SSPError",
-    "SSPSystem",
     "StepError",
     "StoreError",
     "System",
     "SystemDefinitionError",
-    "SystemFile",
     "SystemFileError",
     "TrainingDataError",
     "TrajectoryInfeasibleError",
     "Unit",
     "UnitError",
+    "UnitKind",
+    "UnitKindError",
+    "UnitRegistry",
     "UnsafeArchiveError",
     "Variable",
     "load_fmu",
     "load_parameters",
+    "load_scenario",
     "load_system_file",
     "read_description",
+    "read_scenario",
     "read_ssp",
     "validate_fmu",
     "write_ssp",

@@ -99,6 +99,10 @@ class TrajectoryInfeasibleError(CosimError):
         super().__init__(message)
 
 
+class UnitKindError(SystemDefinitionError):
+    """A unit kind is unknown, or its builder refuses the arguments; names the kind and argument."""
+
+
 class SystemFileError(SystemDefinitionError):
     """A TOML system file is malformed; the message names the file and the key or table."""
 

@@ -19,12 +19,12 @@ import tempfile
 import xml.etree.ElementTree as ET
 import zipfile
 from collections.abc import Mapping
-from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 from typing import Any
 
 from cosim.errors import CosimError, FMUError, SSPError
 from cosim.fmu_archive import ExtractionLimits, extract_safely
+from cosim.scenario import DefaultExperiment, Scenario
 from cosim.system import BuiltSystem, System
 from cosim.unit import Unit
 from cosim.variables import Variable
@@ -49,27 +49,6 @@ _KINDS = {"input": "input", "output": "output", "parameter": "parameter"}
 
 def _q(prefix: str, tag: str) -> str:
     return f"{{{NS[prefix]}}}{tag}"
-
-
-@dataclass(frozen=True)
-class SSPSystem:
-    """A system read from an SSP file and the run settings the file gives."""
-
-    path: Path
-    system: System
-    base_step: float | None  # s, from the OSP FixedStepAlgorithm annotation
-    start_time: float
-    stop_time: float | None
-    algorithm: str | None
-    rates: dict[str, int]
-
-    def build(self, base_step: float | None = None) -> BuiltSystem:
-        """The built system at the file's base step unless ``base_step`` (s) is given."""
-        step = base_step if base_step is not None else self.base_step
-        if step is None:
-            raise SSPError(f"{self.path}: no base step in the file (osp:FixedStepAlgorithm); "
-                           "give one")
-        return self.system.build(step)
 
 
 # -- writing -------------------------------------------------------------------------------------
@@ -218,7 +197,7 @@ def _xml_bytes(root: ET.Element) -> bytes:
 
 # -- reading -------------------------------------------------------------------------------------
 def read_ssp(path: str | Path, options: Mapping[str, Mapping[str, Any]] | None = None,
-             limits: ExtractionLimits | None = None) -> SSPSystem:
+             limits: ExtractionLimits | None = None) -> Scenario:
     """The system of the ``.ssp`` archive or ``.ssd`` file at ``path``, its FMUs loaded.
 
     ``options``: component name -> keyword arguments of :func:`cosim.fmu.load_fmu`.
@@ -245,7 +224,7 @@ def read_ssp(path: str | Path, options: Mapping[str, Mapping[str, Any]] | None =
 
 
 def _read_ssd(ssd: Path, origin: Path, folder: Path,
-              options: Mapping[str, Mapping[str, Any]]) -> SSPSystem:
+              options: Mapping[str, Mapping[str, Any]]) -> Scenario:
     where = str(origin) if ssd == origin else f"{origin}: {SSD_NAME}"
     root = _parse(ssd, where, "SystemStructureDescription", "ssd")
     system_el = root.find(_q("ssd", "System"))
@@ -254,7 +233,6 @@ def _read_ssd(ssd: Path, origin: Path, folder: Path,
     name = system_el.get("name") or root.get("name") or origin.stem
     system = System(name)
     connectors: dict[str, dict[str, str]] = {}
-    rates: dict[str, int] = {}
     elements = system_el.find(_q("ssd", "Elements"))
     for comp in [] if elements is None else list(elements):
         if comp.tag != _q("ssd", "Component"):
@@ -263,7 +241,6 @@ def _read_ssd(ssd: Path, origin: Path, folder: Path,
         unit, declared, rate = _component(comp, where, folder, options)
         system.add_unit(unit, rate=rate)
         connectors[unit.name] = declared
-        rates[unit.name] = rate
         for binding in _bindings(comp, where, folder, unit):
             for var_name, value in binding:
                 try:
@@ -273,7 +250,7 @@ def _read_ssd(ssd: Path, origin: Path, folder: Path,
                                    f"{exc}") from None
     _connections(system_el, system, connectors, where)
     base_step, start, stop, algorithm = _experiment(root, where)
-    return SSPSystem(origin, system, base_step, start, stop, algorithm, rates)
+    return Scenario(origin, system, DefaultExperiment(start, stop, base_step, algorithm))
 
 
 def _parse(file: Path, where: str, tag: str, prefix: str) -> ET.Element:

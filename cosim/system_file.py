@@ -13,6 +13,10 @@ python = "cosim.examples:Mass" # a Unit subclass by import path "package.module:
 args = { m = 1.0 }             # ... constructed as Class(name, **args)
 rate = 1                       # optional: steps every `rate` base ticks
 
+[units.plant]
+kind = "plant"                 # ... or a kind of the unit registry given to the loader ...
+args = { parameter_file = "biped.toml", mode = "split" }  # ... built from these arguments
+
 [units.spring]
 fmu = "fmus/spring.fmu"        # ... or an FMU, relative to this file
 options = { }                  # keyword arguments of cosim.fmu.load_fmu
@@ -25,6 +29,11 @@ to = "spring.x1"
 m2.kc = 12.0                   # "unit.variable" = value (dotted keys or [parameters.m2])
 ```
 
+``args`` are the arguments a unit is built from (constructor or registry builder); they are not
+``[parameters]``, which set the unit's FMI-style parameter variables after it is built. A file
+argument of a kind (a relative path) is found beside the system file. Kinds come from the
+:class:`cosim.registry.UnitRegistry` passed as ``units``: the engine knows no kinds itself.
+
 Every mistake raises a :class:`SystemFileError` naming the file and the key or table.
 """
 
@@ -32,42 +41,26 @@ from __future__ import annotations
 
 import importlib
 import math
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from cosim.errors import CosimError, SystemDefinitionError, SystemFileError
-from cosim.system import BuiltSystem, System
+from cosim.registry import UnitRegistry
+from cosim.scenario import DefaultExperiment, Scenario
+from cosim.system import System
 from cosim.toml_file import read_toml
 from cosim.unit import Unit
 
 _TOP_KEYS = ("system", "units", "connections", "parameters")
 _SYSTEM_KEYS = ("name", "base_step", "stop_time", "start_time", "algorithm")
-_UNIT_KEYS = ("python", "fmu", "args", "options", "rate")
+_UNIT_KEYS = ("python", "fmu", "kind", "args", "options", "rate")
+_SOURCES = ("python", "fmu", "kind")
 _ALGORITHMS = ("jacobi", "gauss-seidel")
 
 
-@dataclass(frozen=True)
-class SystemFile:
-    """A loaded system file: the System and the run settings the file gives."""
-
-    path: Path
-    system: System
-    base_step: float
-    stop_time: float | None
-    start_time: float
-    algorithm: str
-
-    def build(self, base_step: float | None = None) -> BuiltSystem:
-        """The built system, at the file's base step unless ``base_step`` (s) is given."""
-        try:
-            return self.system.build(self.base_step if base_step is None else base_step)
-        except SystemDefinitionError as exc:
-            raise _wrapped(exc, self.path) from None
-
-
-def load_system_file(path: str | Path) -> SystemFile:
-    """Read, check and assemble the system described by the TOML file at ``path``."""
+def load_system_file(path: str | Path, units: UnitRegistry | None = None) -> Scenario:
+    """Read, check and assemble the system described by the TOML file at ``path``; ``units``
+    builds the units the file names by ``kind``."""
     path = Path(path)
     data = _read(path)
     _only(data, _TOP_KEYS, path, "top level")
@@ -89,11 +82,11 @@ def load_system_file(path: str | Path) -> SystemFile:
     if not isinstance(name, str) or not name:
         raise SystemFileError(f"{path}: [system] name must be a non-empty string")
     system = System(name)
-    units = _table(data, "units", path, required=True)
-    if not units:
+    declared = _table(data, "units", path, required=True)
+    if not declared:
         raise SystemFileError(f"{path}: [units] declares no unit")
-    for unit_name, spec in units.items():
-        _add_unit(system, unit_name, spec, path)
+    for unit_name, spec in declared.items():
+        _add_unit(system, unit_name, spec, path, units)
     for i, (source, target) in enumerate(_connections(data.get("connections", []), path)):
         try:
             system.connect(source, target)
@@ -104,7 +97,7 @@ def load_system_file(path: str | Path) -> SystemFile:
             system.set_parameter(key, value)
         except SystemDefinitionError as exc:
             raise _wrapped(exc, path, f"parameters.{key}") from None
-    return SystemFile(path, system, base_step, stop_time, start_time, algorithm)
+    return Scenario(path, system, DefaultExperiment(start_time, stop_time, base_step, algorithm))
 
 
 # -- pieces ---------------------------------------------------------------------------------------
@@ -152,21 +145,24 @@ def _number(table: dict[str, Any], key: str, path: Path, *, required: bool = Fal
     return float(value)
 
 
-def _add_unit(system: System, name: str, spec: Any, path: Path) -> None:
+def _add_unit(system: System, name: str, spec: Any, path: Path,
+              units: UnitRegistry | None) -> None:
     where = f"[units.{name}]"
     if not isinstance(spec, dict):
         raise SystemFileError(f"{path}: {where} must be a table, got {type(spec).__name__}")
     _only(spec, _UNIT_KEYS, path, where)
-    kinds = [k for k in ("python", "fmu") if k in spec]
-    if len(kinds) != 1:
+    sources = [k for k in _SOURCES if k in spec]
+    if len(sources) != 1:
         raise SystemFileError(
-            f"{path}: {where} needs exactly one of 'python' (\"package.module:Class\") or "
-            f"'fmu' (a path), got {kinds or 'neither'}"
+            f"{path}: {where} needs exactly one of 'python' (\"package.module:Class\"), "
+            f"'fmu' (a path) or 'kind' (a registered unit kind), got {sources or 'neither'}"
         )
-    if kinds == ["python"]:
-        if "options" in spec:
-            raise SystemFileError(f"{path}: {where} 'options' is for FMUs; use 'args'")
+    if sources != ["fmu"] and "options" in spec:
+        raise SystemFileError(f"{path}: {where} 'options' is for FMUs; use 'args'")
+    if sources == ["python"]:
         unit = _python_unit(name, spec["python"], _table(spec, "args", path), path, where)
+    elif sources == ["kind"]:
+        unit = _kind_unit(name, spec["kind"], _table(spec, "args", path), path, where, units)
     else:
         if "args" in spec:
             raise SystemFileError(f"{path}: {where} 'args' is for Python units; use 'options'")
@@ -199,6 +195,17 @@ def _python_unit(name: str, target: Any, args: dict[str, Any], path: Path, where
         return cls(name, **args)
     except (CosimError, TypeError, ValueError) as exc:
         raise SystemFileError(f"{path}: {where} {target}({name!r}, **args) failed: {exc}") from None
+
+
+def _kind_unit(name: str, kind: Any, args: dict[str, Any], path: Path, where: str,
+               units: UnitRegistry | None) -> Unit:
+    if units is None:
+        raise SystemFileError(f"{path}: {where} kind = {kind!r} needs a unit registry, and the "
+                              "file was loaded without one (units=...)")
+    try:
+        return units.build(kind, name, args, base=path.parent)
+    except CosimError as exc:
+        raise SystemFileError(f"{path}: {where} {exc}") from None
 
 
 def _fmu_unit(name: str, target: Any, options: dict[str, Any], path: Path, where: str) -> Unit:

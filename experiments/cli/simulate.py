@@ -52,53 +52,19 @@ def simulate(system: Path, stop_time: float | None, step: float | None, out: Pat
 
 
 def _load(path: Path, stop_time: float | None, step: float | None, algorithm: str | None):
-    """(built system, start time, stop time, algorithm) from a system file or an FMU."""
-    if not path.is_file():
-        raise MasterError(f"{path}: no such file")
-    suffix = path.suffix.lower()
-    if suffix == ".toml":
-        from cosim.system_file import load_system_file
+    """(built system, start time, stop time, algorithm) of a scenario file, options first."""
+    from cosim.scenario_loader import load_scenario
+    from fmus.registry import UNITS
 
-        spec = load_system_file(path)
-        start, stop = spec.start_time, stop_time if stop_time is not None else spec.stop_time
-        base = step if step is not None else spec.base_step
-        algorithm = algorithm or spec.algorithm
-        where = f"{path} ([system] stop_time)"
-        built = spec.build(_positive(base, "--step"))
-    elif suffix in (".ssp", ".ssd"):
-        from cosim.ssp import read_ssp
-
-        spec = read_ssp(path)
-        start, stop = spec.start_time, stop_time if stop_time is not None else spec.stop_time
-        base = step if step is not None else spec.base_step
-        if base is None:
-            raise MasterError(f"{path}: give --step (the SSP has no osp:FixedStepAlgorithm)")
-        algorithm = algorithm or spec.algorithm
-        where = f"{path} (DefaultExperiment stopTime)"
-        built = spec.build(_positive(base, "--step"))
-    elif suffix == ".fmu":
-        from cosim.fmu import load_fmu
-        from cosim.system import System
-
-        unit = load_fmu(path, path.stem.replace(".", "_"))
-        default = getattr(getattr(unit, "description", None), "default_experiment", {}) or {}
-        start = default.get("startTime") or 0.0
-        stop = stop_time if stop_time is not None else default.get("stopTime")
-        base = step if step is not None else default.get("stepSize")
-        if base is None:
-            raise MasterError(f"{path}: give --step (the FMU has no DefaultExperiment stepSize)")
-        where = f"{path} (DefaultExperiment stopTime)"
-        system = System(unit.name)
-        system.add_unit(unit)
-        built = system.build(_positive(base, "--step"))
-    else:
-        raise MasterError(f"{path}: SYSTEM must be a .toml system file, an .ssp/.ssd or an .fmu, "
-                          f"not '{suffix}'")
+    built, experiment = load_scenario(
+        path, base_step=None if step is None else _positive(step, "--step"), units=UNITS)
+    start = experiment.start_time
+    stop = stop_time if stop_time is not None else experiment.stop_time
     if stop is None:
-        raise MasterError(f"give --stop-time; none in {where}")
+        raise MasterError(f"give --stop-time; {path} gives no stop time")
     if not stop > start:
         raise MasterError(f"--stop-time {stop} s must be after the start time {start} s")
-    return built, start, stop, algorithm or "jacobi"
+    return built, start, stop, algorithm or experiment.algorithm or "jacobi"
 
 
 def _positive(value: float, option: str) -> float:

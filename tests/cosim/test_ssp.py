@@ -12,6 +12,7 @@ from click.testing import CliRunner
 from cosim.errors import SSPError, UnsafeArchiveError
 from cosim.fmu import load_fmu
 from cosim.master import Master
+from cosim.scenario import DefaultExperiment
 from cosim.ssp import SSD_NAME, read_ssp, write_ssp
 from cosim.system import System
 from cosim.unit import PythonUnit
@@ -79,8 +80,8 @@ def test_written_archive_reads_back_equal(fmus, archive):
     original = make_system(fmus).build(0.01)
     back = read_ssp(archive)
     assert summary(back.build()) == summary(original)
-    assert (back.base_step, back.start_time, back.stop_time, back.algorithm) == \
-        (0.01, 0.0, 0.5, "gauss-seidel")
+    assert back.experiment == DefaultExperiment(start_time=0.0, stop_time=0.5, base_step=0.01,
+                                                algorithm="gauss-seidel")
 
 
 def test_archive_holds_each_fmu_once_and_one_parameter_set_per_component(archive):

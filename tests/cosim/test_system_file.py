@@ -9,10 +9,11 @@ from pathlib import Path
 import pytest
 
 from cosim.errors import AlgebraicLoopError, SystemFileError
+from cosim.examples import Mass
 from cosim.master import Master
-from cosim.system import System
+from cosim.registry import UnitKind, UnitRegistry
 from cosim.system_file import load_system_file
-from cosim.unit import PythonUnit
+from cosim.unit import PythonUnit, Unit
 
 SYSTEM = """
 [system]
@@ -64,14 +65,15 @@ def write(tmp_path: Path, text: str) -> Path:
 
 def test_valid_file_gives_the_system_and_its_run_settings(tmp_path):
     spec = load_system_file(write(tmp_path, VALID))
-    assert (spec.base_step, spec.stop_time, spec.algorithm, spec.system.name) == (
-        0.01, 1.0, "gauss-seidel", "sys")
+    experiment = spec.experiment
+    assert (experiment.base_step, experiment.stop_time, experiment.algorithm,
+            experiment.start_time, spec.system.name) == (0.01, 1.0, "gauss-seidel", 0.0, "sys")
     built = spec.build()
     assert [c.label for c in built.connections] == [
         "m1.x -> m2.x_other", "m1.v -> m2.v_other", "m2.F -> m1.F"]
-    master = Master(built, spec.algorithm)
+    master = Master(built, experiment.algorithm)
     master.initialize()
-    master.run(spec.stop_time)
+    master.run(experiment.stop_time)
     assert master.value("m2.kc") == 12.0 and master.value("m1.c") == 0.0
 
 
@@ -81,9 +83,49 @@ def test_compact_connection_list_is_accepted(tmp_path):
     assert len(load_system_file(write(tmp_path, text)).build().connections) == 2
 
 
-def test_system_from_toml_returns_the_system(tmp_path):
-    system = System.from_toml(write(tmp_path, VALID))
-    assert isinstance(system, System) and system.name == "sys"
+def mass_with_start_file(name: str, start_file: str | Path, m: float = 1.0) -> Unit:
+    """A Mass whose start position is read from a one-number text file (a file argument)."""
+    return Mass(name, m=m, x0=float(Path(start_file).read_text()))
+
+
+MASSES = UnitRegistry((UnitKind("mass", "a mass on a spring, x0 from a file",
+                                mass_with_start_file, files=("start_file",)),))
+KIND = """
+[units.m1]
+kind = "mass"
+args = { start_file = "x0.txt", m = 2.0 }
+"""
+
+
+def test_unit_of_a_registered_kind_is_built_from_its_args_with_files_beside_the_file(tmp_path):
+    (tmp_path / "x0.txt").write_text("0.25")
+    spec = load_system_file(write(tmp_path, SYSTEM + KIND), units=MASSES)
+    unit = spec.build().unit("m1")
+    assert isinstance(unit, Mass) and (unit.get("x0"), unit.get("m")) == (0.25, 2.0)
+
+
+KIND_MISTAKES = [
+    ("no registry", KIND, None, r"\[units.m1\] kind = 'mass' needs a unit registry"),
+    ("unknown kind", KIND.replace('"mass"', '"spring"'), MASSES,
+     r"\[units.m1\] unknown unit kind 'spring', expected one of: mass"),
+    ("unknown argument", KIND.replace("m = 2.0", "mass = 2.0"), MASSES,
+     r"\[units.m1\] unit 'm1' of kind 'mass': unknown argument\(s\) mass; it takes "
+     r"start_file, m"),
+    ("missing file", KIND.replace("x0.txt", "none.txt"), MASSES,
+     r"\[units.m1\] unit 'm1' of kind 'mass': .*none.txt"),
+    ("options on a kind", KIND + "options = {}\n", MASSES, r"'options' is for FMUs; use 'args'"),
+]
+
+
+@pytest.mark.parametrize(("text", "units", "message"), [m[1:] for m in KIND_MISTAKES],
+                         ids=[m[0] for m in KIND_MISTAKES])
+def test_each_kind_mistake_is_named_with_the_file_and_unit(tmp_path, text, units, message):
+    (tmp_path / "x0.txt").write_text("0.25")
+    path = write(tmp_path, SYSTEM + text)
+    with pytest.raises(SystemFileError) as info:
+        load_system_file(path, units=units)
+    assert str(info.value).startswith(str(path)), str(info.value)
+    assert re.search(message, str(info.value)), str(info.value)
 
 
 MISTAKES = [

@@ -111,8 +111,10 @@ def test_fmu_system_in_the_master_reproduces_the_native_run(biped_fmus, native_r
 
 def test_ssp_in_the_master_reproduces_the_native_run(biped_ssp, native_run):
     spec = read_ssp(biped_ssp)
-    assert (spec.base_step, spec.stop_time, spec.algorithm) == (STEP, STOP, "jacobi")
-    np.testing.assert_array_equal(run_master(spec.build(), spec.algorithm), native_run)
+    experiment = spec.experiment
+    assert (experiment.base_step, experiment.stop_time, experiment.algorithm) == \
+        (STEP, STOP, "jacobi")
+    np.testing.assert_array_equal(run_master(spec.build(), experiment.algorithm), native_run)
 
 
 def test_fmpy_driven_jacobi_loop_reproduces_the_native_run(biped_fmus, native_run):
