@@ -297,18 +297,19 @@ def validate_config(
     return cfg
 
 
-def parse_overrides(items: Sequence[str]) -> dict[str, Any]:
-    """``KEY=VALUE`` pairs (command-line ``--set``) with VALUE a TOML value, as a dict of dotted
-    keys for :func:`load_config`; a pair that does not parse is named in the error."""
+def parse_overrides(items: Sequence[str], option: str = "--set") -> dict[str, Any]:
+    """``KEY=VALUE`` pairs (command-line ``option``, ``--set`` by default) with VALUE a TOML
+    value, as a dict of dotted keys for :func:`load_config`; a pair that does not parse is named
+    in the error."""
     out: dict[str, Any] = {}
     for item in items:
         key, eq, value = item.partition("=")
         if not eq or not key.strip():
-            raise ConfigError(f"--set {item!r}: expected KEY=VALUE, e.g. babbling.duration_s=4")
+            raise ConfigError(f"{option} {item!r}: expected KEY=VALUE, e.g. babbling.duration_s=4")
         try:
             out[key.strip()] = tomllib.loads(f"v = {value}")["v"]
         except tomllib.TOMLDecodeError:
-            raise ConfigError(f"--set {item!r}: the value is not a TOML value (quote strings: "
+            raise ConfigError(f"{option} {item!r}: the value is not a TOML value (quote strings: "
                               f'{key.strip()}="{value}")') from None
     return out
 

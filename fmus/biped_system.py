@@ -58,15 +58,14 @@ def native_biped_system(kind: str = "naive", seed: int = 0, hip_height: float = 
                         tracker: Unit | None = None) -> System:
     """Controller unit -> monolithic BipedPlant, Python units (the reference run). ``tracking``
     takes the tracker unit (e.g. :func:`unit_from_fmu` of the exported tracker FMU)."""
-    from controllers.babbling import BabblingUnit
-    from models.biped import BipedPlant
+    from fmus.registry import UNITS
 
     controller = controller_name(kind)
     if kind == "tracking" and tracker is None:
         raise FMUExportError("the tracking system needs its tracker unit (tracker=...)")
     system = System(f"biped_{kind}")
-    system.add_unit(tracker if kind == "tracking" else BabblingUnit("babbler", kind=kind))
-    system.add_unit(BipedPlant("plant", params=PAPER_BIPED, mode="monolithic"))
+    system.add_unit(tracker if kind == "tracking" else UNITS.build(f"babbling-{kind}", "babbler"))
+    system.add_unit(UNITS.build("plant", "plant", {"parameter_file": PAPER_BIPED}))
     return _wire(system, controller, seed, hip_height)
 
 
@@ -81,7 +80,7 @@ def export_biped_fmus(folder: str | Path, kind: str = "naive", fmi: int = 2,
     folder.mkdir(parents=True, exist_ok=True)
     unit_kind = "tracking" if kind == "tracking" else f"babbling-{kind}"
     return {controller: export_python_fmu(unit_kind, fmi, folder / f"{controller}_{kind}.fmu",
-                                          weights=dict(weights) if weights else None),
+                                          args={"weights": dict(weights)} if weights else None),
             "plant": export_python_fmu("plant", fmi, folder / "plant.fmu")}
 
 

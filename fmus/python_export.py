@@ -17,8 +17,15 @@ from pathlib import Path
 from typing import Any
 
 from cosim.errors import FMUExportError
+from cosim.registry import UnitKind
 from fmus.model_description_repair import repair_model_description, rewrite_archive
-from fmus.registry import UNIT_FOLDER, UnitKind, build_unit, unit_kind, write_unit_folder
+from fmus.registry import (
+    MODEL_IDENTIFIERS,
+    UNIT_FOLDER,
+    build_unit,
+    unit_kind,
+    write_unit_folder,
+)
 from fmus.unit_host import RUNTIME_NOTE
 
 FMI_VERSIONS = (2, 3)
@@ -44,30 +51,27 @@ def export_python_fmu(
     kind: str,
     fmi: int = 2,
     out: str | Path | None = None,
-    weights: str | Path | Mapping[str, str | Path] | None = None,
-    params: str | Path | None = None,
-    options: Mapping[str, Any] | None = None,
+    args: Mapping[str, Any] | None = None,
     repair: bool = True,
 ) -> Path:
     """Build the unit ``kind`` as an FMI ``fmi`` (2 or 3) Co-Simulation FMU at ``out``.
 
     ``out`` defaults to ``<model identifier>.fmu`` in the working directory; the file appears
-    only once complete (nothing half-written on failure). ``weights``, ``params`` and
-    ``options``: see :func:`fmus.registry.write_unit_folder`. ``repair=False`` keeps the
+    only once complete (nothing half-written on failure). ``args``: the kind's arguments
+    (see :mod:`fmus.registry`), file arguments as paths. ``repair=False`` keeps the
     generator's modelDescription.xml as it is (to see what the repair mends).
     """
     spec = unit_kind(kind)
     if fmi not in FMI_VERSIONS:
         raise FMUExportError(f"--fmi must be 2 or 3, got {fmi!r}")
-    out = Path(out) if out is not None else Path(f"{spec.model_identifier}.fmu")
+    out = Path(out) if out is not None else Path(f"{MODEL_IDENTIFIERS[kind]}.fmu")
     if out.suffix != ".fmu":
         raise FMUExportError(f"output file {out} must end in .fmu")
     if not out.parent.is_dir():
         raise FMUExportError(f"output folder {out.parent} does not exist")
     with tempfile.TemporaryDirectory(prefix="tendon_cosim_fmu_") as tmp:
         work = Path(tmp)
-        folder = write_unit_folder(work / "project" / UNIT_FOLDER, kind, weights=weights,
-                                   params=params, options=options)
+        folder = write_unit_folder(work / "project" / UNIT_FOLDER, kind, args)
         unit = build_unit(folder, name=kind)
         built = _run_builder(spec, fmi, folder, work, can_get_set_state=unit.can_get_set_state,
                              can_handle_variable_step=unit.can_handle_variable_step)
@@ -91,7 +95,7 @@ def slave_script(spec: UnitKind, fmi: int) -> str:
     return _SCRIPT.format(
         title=f"tendon-cosim unit '{spec.name}' as an FMI {fmi}.0 Co-Simulation FMU",
         library=library, base=base, slave_module=f"slave_fmi{fmi}", slave=f"UnitSlave{fmi}",
-        identifier=spec.model_identifier,
+        identifier=MODEL_IDENTIFIERS[spec.name],
         description=f"tendon-cosim '{spec.name}': {spec.summary}. {RUNTIME_NOTE}")
 
 

@@ -1,11 +1,28 @@
-"""The unit kinds tendon-cosim exports as FMUs, and how each is rebuilt from an FMU's resources.
+"""The project's unit kinds, each built from its arguments by one function, and unit folders.
 
-An exported FMU carries a *unit folder* inside its ``resources/``: ``unit.json`` (kind, unit
-options, the names of the files beside it) plus the files the unit is built from: the parameter
-file (plant, tendon motor, tracking), trained inverse-map weights (``.npz`` from
-``InverseMap.save``) and, for tracking, the designed trajectory sampled at its control step
-together with the spec it was designed from. :func:`write_unit_folder` makes the folder at export
-time; :func:`build_unit` makes the unit from it at run time, in the FMU and in tests alike.
+:data:`UNITS` is the one unit factory of tendon-cosim (a :class:`cosim.registry.UnitRegistry`):
+the protocol builds its plant and controllers through it, system files name its kinds
+(``kind = "plant"``), ``export-fmu`` exports them, and an exported FMU rebuilds its unit with it.
+
+Kinds and their arguments (files marked *):
+
+- ``plant``: parameter_file*, mode ("monolithic", "split"), backend ("exudyn", "compiled"),
+  any plant parameter (SI units);
+- ``tendon-motor``: parameter_file*, inductive, backend ("numba", "casadi"), any motor parameter;
+- ``babbling-naive``, ``babbling-natural``: seed, legs, config (NaiveConfig / NaturalConfig
+  fields);
+- ``inverse-map``: weights* (a file written by ``InverseMap.save``), leg;
+- ``tracking``: weights* (``{l = FILE, r = FILE}``), trajectory* (samples ``.npz``, a spec
+  ``.toml`` or a table of ``TrajectorySpec`` fields), parameter_file*, phase_offset, lead_s.
+
+A file argument is a path (found relative to the file that names it) or, from Python, the loaded
+object (a ``ParameterSet``, an ``InverseMap``, a designed trajectory).
+
+An exported FMU carries a *unit folder* inside its ``resources/``: ``unit.json`` (format, kind,
+arguments, with file arguments naming the files beside it) and those files: the parameter file,
+inverse-map weights and, for tracking, the designed trajectory (samples and spec).
+:func:`write_unit_folder` makes the folder at export time; :func:`build_unit` makes the unit
+from it at run time, in the FMU and in tests alike.
 """
 
 from __future__ import annotations
@@ -13,8 +30,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import shutil
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from collections.abc import Mapping
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
@@ -22,6 +38,8 @@ from typing import Any
 import numpy as np
 
 from cosim.errors import CosimError, FMUExportError
+from cosim.parameters import ParameterSet, load_parameters
+from cosim.registry import UnitKind, UnitRegistry
 from cosim.toml_file import read_toml
 from cosim.unit import Unit
 
@@ -29,157 +47,215 @@ UNIT_FOLDER = "tendon_cosim_unit"
 """Name of the unit folder inside ``resources/`` (not a Python package name of the project, since
 pythonfmu puts ``resources/`` first on ``sys.path``)."""
 SPEC_FILE = "unit.json"
-FORMAT = "tendon-cosim unit folder v1"
+FORMAT = "tendon-cosim unit folder v2"
 LEGS = ("l", "r")
 
-
-@dataclass(frozen=True)
-class UnitKind:
-    """One exportable unit kind: its name, the FMU's model identifier, what it is built from."""
-
-    name: str
-    model_identifier: str
-    summary: str
-    takes_params: bool  # reads a parameter file (copied into the FMU; default paper_biped.toml)
-    weights: str  # "none", "one" (one map file) or "per-leg" (one map file per leg)
-    options: tuple[str, ...]  # constructor options recorded in unit.json
-    build: Callable[[dict[str, Any], Path, str], Unit]
+ParameterSource = str | Path | ParameterSet | None
 
 
-# -- builders: spec (unit.json contents), unit folder, unit name -> Unit --------------------------
+# -- builders: name, arguments -> Unit ----------------------------------------------------------
 
-def _params_path(spec: dict[str, Any], folder: Path) -> Path:
-    return folder / spec["files"]["params"]
+def _parameter_set(source: ParameterSource) -> ParameterSet:
+    from models.parameter_files import PAPER_BIPED
+
+    if isinstance(source, ParameterSet):
+        return source
+    return load_parameters(PAPER_BIPED if source is None else source)
 
 
-def _build_plant(spec: dict[str, Any], folder: Path, name: str) -> Unit:
+def build_plant(name: str, parameter_file: ParameterSource = None, mode: str = "monolithic",
+                backend: str = "exudyn", **parameters: Any) -> Unit:
+    """The biped on its gantry; ``parameters`` override plant parameters (SI units)."""
     from models.biped import BipedPlant
 
-    opts = spec["options"]
-    return BipedPlant(name, params=_params_path(spec, folder), mode=opts.get("mode", "monolithic"))
+    return BipedPlant(name, params=_parameter_set(parameter_file), mode=mode, backend=backend,
+                      **parameters)
 
 
-def _build_tendon_motor(spec: dict[str, Any], folder: Path, name: str) -> Unit:
+def build_tendon_motor(name: str, parameter_file: ParameterSource = None,
+                       inductive: bool = False, backend: str = "numba",
+                       **parameters: Any) -> Unit:
+    """The six tendon-motor units (DC motor, gearhead, spool, series-elastic tendon)."""
     from models.tendon_motor import TendonMotorUnit
 
-    opts = spec["options"]
-    return TendonMotorUnit(name, params=_params_path(spec, folder),
-                           inductive=bool(opts.get("inductive", False)),
-                           backend=opts.get("backend", "numba"))
+    return TendonMotorUnit(name, params=_parameter_set(parameter_file), inductive=bool(inductive),
+                           backend=backend, **parameters)
 
 
-def _babbling_builder(kind: str) -> Callable[[dict[str, Any], Path, str], Unit]:
-    def build(spec: dict[str, Any], folder: Path, name: str) -> Unit:
-        from controllers.babbling import BabblingUnit
-
-        opts = spec["options"]
-        return BabblingUnit(name, kind=kind, seed=int(opts.get("seed", 0)),
-                            legs=tuple(opts.get("legs", LEGS)))
-
-    return build
+def build_babbling_naive(name: str, seed: int = 0, legs: tuple[str, ...] = LEGS,
+                         config: Any = None) -> Unit:
+    """Naive motor babbling: independent random PWM steps per motor."""
+    return _babbler(name, "naive", seed, legs, config)
 
 
-def _load_map(path: Path) -> Any:
-    from controllers.inverse_map import InverseMap
+def build_babbling_natural(name: str, seed: int = 0, legs: tuple[str, ...] = LEGS,
+                           config: Any = None) -> Unit:
+    """Natural motor babbling: half-sinusoids, antagonists apart."""
+    return _babbler(name, "natural", seed, legs, config)
 
-    return InverseMap.load(path)
+
+def _babbler(name: str, kind: str, seed: int, legs: Any, config: Any) -> Unit:
+    from controllers.babbling import BabblingUnit, NaiveConfig, NaturalConfig
+
+    if isinstance(config, Mapping):
+        config = (NaiveConfig if kind == "naive" else NaturalConfig)(**config)
+    return BabblingUnit(name, kind=kind, seed=int(seed), legs=tuple(legs), cfg=config)
 
 
-def _build_inverse_map(spec: dict[str, Any], folder: Path, name: str) -> Unit:
+def build_inverse_map(name: str, weights: Any, leg: str | None = None) -> Unit:
+    """One leg's trained inverse map (kinematics -> PWM); ``weights``: a file or an InverseMap."""
     from controllers.inverse_map import InverseMapUnit
 
-    leg = spec["options"].get("leg")
-    return InverseMapUnit(name, _load_map(folder / spec["files"]["weights"]), leg=leg)
+    return InverseMapUnit(name, _inverse_map(weights), leg=leg)
 
 
-def _build_tracking(spec: dict[str, Any], folder: Path, name: str) -> Unit:
+def build_tracking(name: str, weights: Mapping[str, Any], trajectory: Any = None,
+                   parameter_file: ParameterSource = None, phase_offset: float = 0.5,
+                   lead_s: float = 0.0) -> Unit:
+    """Open-loop tracking of the designed trajectory through both legs' inverse maps."""
     from controllers.tracking import TrackingUnit
 
-    opts = spec["options"]
-    maps = {leg: _load_map(folder / file) for leg, file in spec["files"]["weights"].items()}
-    trajectory = load_trajectory(folder / spec["files"]["trajectory"])
-    return TrackingUnit(name, trajectory, maps=maps,
-                        phase_offset=float(opts.get("phase_offset", 0.5)),
-                        lead_s=float(opts.get("lead_s", 0.0)))
+    if not isinstance(weights, Mapping) or sorted(weights) != sorted(LEGS):
+        raise FMUExportError(f"unit '{name}': tracking needs one weights file per leg, keyed l "
+                             f"and r; got {weights!r}")
+    maps = {leg: _inverse_map(weights[leg]) for leg in LEGS}
+    return TrackingUnit(name, _trajectory(trajectory, parameter_file), maps=maps,
+                        phase_offset=float(phase_offset), lead_s=float(lead_s))
 
 
-KINDS: dict[str, UnitKind] = {
-    k.name: k
-    for k in (
-        UnitKind("plant", "TendonCosimPlant",
-                 "tendon-driven biped on its gantry (Exudyn multibody plant)",
-                 True, "none", ("mode",), _build_plant),
-        UnitKind("tendon-motor", "TendonCosimTendonMotor",
-                 "six DC motor + gearhead + spool + series-elastic tendon units",
-                 True, "none", ("inductive", "backend"), _build_tendon_motor),
-        UnitKind("babbling-naive", "TendonCosimBabblingNaive",
-                 "naive motor babbling PWM source", False, "none", ("seed", "legs"),
-                 _babbling_builder("naive")),
-        UnitKind("babbling-natural", "TendonCosimBabblingNatural",
-                 "natural motor babbling PWM source", False, "none", ("seed", "legs"),
-                 _babbling_builder("natural")),
-        UnitKind("inverse-map", "TendonCosimInverseMap",
-                 "trained G2P inverse map of one leg: kinematics -> PWM", False, "one",
-                 ("leg",), _build_inverse_map),
-        UnitKind("tracking", "TendonCosimTracking",
-                 "open-loop tracking of the designed trajectory through both legs' inverse maps",
-                 True, "per-leg", ("phase_offset", "lead_s", "trajectory"), _build_tracking),
-    )
+def _inverse_map(source: Any) -> Any:
+    from controllers.inverse_map import InverseMap
+
+    return source if isinstance(source, InverseMap) else InverseMap.load(source)
+
+
+def _trajectory(source: Any, parameter_file: ParameterSource) -> Any:
+    """A designed trajectory: as given, stored samples (``.npz``), or designed from a spec."""
+    if source is not None and hasattr(source, "period_s"):
+        return source
+    if isinstance(source, str | Path) and Path(source).suffix == ".npz":
+        return load_trajectory(Path(source))
+    from controllers.trajectory import design_trajectory
+
+    return design_trajectory(_parameter_set(parameter_file), trajectory_spec(source))
+
+
+def trajectory_spec(source: Any) -> Any:
+    """The ``TrajectorySpec`` of a TOML file (its ``[trajectory]`` table or top level), a table
+    of its fields, or None (its defaults)."""
+    from controllers.trajectory import TrajectorySpec
+
+    if source is None:
+        fields: dict[str, Any] = {}
+    elif isinstance(source, Mapping):
+        fields = dict(source)
+    else:
+        table = read_toml(Path(source), FMUExportError, "no such trajectory spec file")
+        fields = dict(table.get("trajectory", table))
+    try:
+        return TrajectorySpec(**fields)
+    except TypeError as exc:
+        raise FMUExportError(f"trajectory spec: {exc}") from None
+
+
+def load_trajectory(path: Path) -> SimpleNamespace:
+    """A stored trajectory (``t``, ``q``, ``dq``, ``ddq``, ``period_s``), as TrackingUnit takes."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            return SimpleNamespace(t=data["t"], q=data["q"], dq=data["dq"], ddq=data["ddq"],
+                                   period_s=float(data["period_s"]))
+    except (OSError, KeyError, ValueError) as exc:
+        raise FMUExportError(f"trajectory file {path}: {exc}") from None
+
+
+UNITS = UnitRegistry((
+    UnitKind("plant", "tendon-driven biped on its gantry (Exudyn multibody plant)",
+             build_plant, files=("parameter_file",)),
+    UnitKind("tendon-motor", "six DC motor + gearhead + spool + series-elastic tendon units",
+             build_tendon_motor, files=("parameter_file",)),
+    UnitKind("babbling-naive", "naive motor babbling PWM source", build_babbling_naive),
+    UnitKind("babbling-natural", "natural motor babbling PWM source", build_babbling_natural),
+    UnitKind("inverse-map", "trained G2P inverse map of one leg: kinematics -> PWM",
+             build_inverse_map, files=("weights",)),
+    UnitKind("tracking",
+             "open-loop tracking of the designed trajectory through both legs' inverse maps",
+             build_tracking, files=("weights", "trajectory", "parameter_file")),
+))
+"""Every unit kind of the project."""
+
+MODEL_IDENTIFIERS = {
+    "plant": "TendonCosimPlant", "tendon-motor": "TendonCosimTendonMotor",
+    "babbling-naive": "TendonCosimBabblingNaive", "babbling-natural": "TendonCosimBabblingNatural",
+    "inverse-map": "TendonCosimInverseMap", "tracking": "TendonCosimTracking",
 }
+"""The FMI model identifier of each kind's exported FMU."""
+
+WEIGHTS_NEEDED = {"inverse-map": "one inverse-map file written by InverseMap.save",
+                  "tracking": "one inverse-map file per leg (l=FILE, r=FILE)"}
 
 
 def unit_kind(name: str) -> UnitKind:
     """The exportable kind called ``name``; the error lists the known ones."""
-    try:
-        return KINDS[name]
-    except KeyError:
-        raise FMUExportError(
-            f"unknown unit '{name}', expected one of: {', '.join(KINDS)}") from None
+    if name not in UNITS:
+        raise FMUExportError(f"unknown unit '{name}', expected one of: {', '.join(UNITS)}")
+    return UNITS.kind(name)
 
 
 # -- export side: make the unit folder ----------------------------------------------------------
 
-def write_unit_folder(
-    folder: str | Path,
-    kind: str,
-    weights: str | Path | Mapping[str, str | Path] | None = None,
-    params: str | Path | None = None,
-    options: Mapping[str, Any] | None = None,
-) -> Path:
-    """Write the unit folder of ``kind`` into ``folder`` (created) and return it.
+def write_unit_folder(folder: str | Path, kind: str,
+                      args: Mapping[str, Any] | None = None) -> Path:
+    """Write the unit folder of ``kind`` built from ``args`` into ``folder`` (created).
 
-    ``weights``: one map file for ``inverse-map``; ``{"l": file, "r": file}`` for ``tracking``.
-    ``params``: the parameter file (default: the paper biped's). ``options``: unit options of the
-    kind (``KINDS[kind].options``); tracking's ``trajectory`` is a TOML file or a mapping of
-    ``TrajectorySpec`` fields. Every file is checked here, so a broken FMU is never written.
+    File arguments are copied in (a kind that reads a parameter file gets the paper biped's
+    unless another is given); tracking's trajectory is designed now and stored as samples.
+    The folder is checked by building its unit, so a broken FMU is never written.
     """
-    spec_kind = unit_kind(kind)
+    spec = unit_kind(kind)
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    options = dict(options or {})
-    unknown = sorted(set(options) - set(spec_kind.options))
-    if unknown:
-        raise FMUExportError(f"unit '{kind}' takes no option(s) {unknown}; it takes "
-                             f"{list(spec_kind.options) or 'none'}")
-    files: dict[str, Any] = {}
-    if spec_kind.takes_params:
-        files["params"] = _copy_params(params, folder)
-    elif params is not None:
-        raise FMUExportError(f"unit '{kind}' reads no parameter file (--params {params})")
-    files.update(_copy_weights(kind, spec_kind.weights, weights, folder))
-    if kind == "tracking":
-        files["trajectory"], files["trajectory_spec"] = _write_trajectory(
-            folder, folder / files["params"], options.pop("trajectory", None))
-    spec = {"format": FORMAT, "kind": kind, "options": options, "files": files}
-    (folder / SPEC_FILE).write_text(json.dumps(spec, indent=2, sort_keys=True) + "\n")
-    build_unit(folder, name=kind)  # it must make a unit now, not first in a partner's tool
+    args = dict(args or {})
+    unknown = sorted(set(args) - set(spec.arguments()))
+    if unknown and not spec.takes_any():
+        raise FMUExportError(f"unit '{kind}' takes no argument(s) {', '.join(unknown)}; it "
+                             f"takes {', '.join(spec.arguments())}")
+    if kind in WEIGHTS_NEEDED and args.get("weights") is None:
+        raise FMUExportError(f"unit '{kind}' needs --weights (argument 'weights'): "
+                             f"{WEIGHTS_NEEDED[kind]}")
+    if "parameter_file" in spec.files:
+        args["parameter_file"] = _copy_params(args.get("parameter_file"), folder)
+    if "weights" in spec.files:
+        args["weights"] = _copy_weights(kind, args["weights"], folder)
+    if "trajectory" in spec.files:
+        args["trajectory"] = _write_trajectory(folder, folder / args["parameter_file"],
+                                               args.get("trajectory"))
+    record = {"format": FORMAT, "kind": kind, "args": _json_args(kind, args)}
+    (folder / SPEC_FILE).write_text(json.dumps(record, indent=2, sort_keys=True) + "\n")
+    try:
+        build_unit(folder, name=kind)  # it must make a unit now, not first in a partner's tool
+    except FMUExportError:
+        raise
+    except CosimError as exc:
+        raise FMUExportError(f"unit '{kind}': {exc}") from exc
     return folder
 
 
-def _copy_params(params: str | Path | None, folder: Path) -> str:
-    from cosim.parameters import load_parameters
-    from models import PAPER_BIPED
+def _json_args(kind: str, args: dict[str, Any]) -> dict[str, Any]:
+    """The arguments as stored in ``unit.json`` (paths as strings)."""
+    out = {k: str(v) if isinstance(v, Path) else v for k, v in args.items()}
+    try:
+        json.dumps(out)
+    except TypeError as exc:
+        raise FMUExportError(f"unit '{kind}': arguments must be numbers, strings, booleans, "
+                             f"lists or tables to be stored in an FMU: {exc}") from None
+    return out
 
+
+def _copy_params(params: Any, folder: Path) -> str:
+    from models.parameter_files import PAPER_BIPED
+
+    if isinstance(params, ParameterSet):
+        raise FMUExportError("give the parameter file's path to export it, not a ParameterSet")
     source = Path(params) if params is not None else PAPER_BIPED
     if not source.is_file():
         raise FMUExportError(f"parameter file {source}: no such file")
@@ -191,71 +267,42 @@ def _copy_params(params: str | Path | None, folder: Path) -> str:
     return "params.toml"
 
 
-def _copy_weights(kind: str, mode: str, weights: Any, folder: Path) -> dict[str, Any]:
-    if mode == "none":
-        if weights is not None:
-            raise FMUExportError(f"unit '{kind}' takes no weights (--weights {weights})")
-        return {}
-    if weights is None:
-        what = "one inverse-map file" if mode == "one" else "one inverse-map file per leg (l, r)"
-        raise FMUExportError(f"unit '{kind}' needs --weights: {what} written by InverseMap.save")
-    if mode == "one":
+def _copy_weights(kind: str, weights: Any, folder: Path) -> Any:
+    if kind == "inverse-map":
         if isinstance(weights, Mapping):
             raise FMUExportError(f"unit '{kind}' takes one weights file, got {dict(weights)}")
-        return {"weights": _copy_map(Path(weights), folder / "weights.npz")}
+        return _copy_map(Path(weights), folder / "weights.npz")
     if not isinstance(weights, Mapping) or sorted(weights) != sorted(LEGS):
         raise FMUExportError(f"unit '{kind}' needs one weights file per leg, keyed l and r; "
                              f"got {weights!r}")
-    return {"weights": {leg: _copy_map(Path(weights[leg]), folder / f"weights_{leg}.npz")
-                        for leg in LEGS}}
+    return {leg: _copy_map(Path(weights[leg]), folder / f"weights_{leg}.npz") for leg in LEGS}
 
 
 def _copy_map(source: Path, target: Path) -> str:
     if not source.is_file():
         raise FMUExportError(f"weights file {source}: no such file")
     try:
-        _load_map(source)
+        _inverse_map(source)
     except CosimError as exc:
         raise FMUExportError(f"weights file {source}: {exc}") from exc
     shutil.copyfile(source, target)
     return target.name
 
 
-def _write_trajectory(folder: Path, params: Path, spec_source: Any) -> tuple[str, str]:
+def _write_trajectory(folder: Path, params: Path, source: Any) -> str:
     """Design the trajectory now and store its samples (what the unit plays) and its spec."""
-    from controllers.trajectory import TrajectorySpec, design_trajectory
-    from cosim.parameters import load_parameters
+    from controllers.trajectory import design_trajectory
 
-    fields = _trajectory_fields(spec_source)
+    spec = trajectory_spec(source)
     try:
-        spec = TrajectorySpec(**fields)
         trajectory = design_trajectory(load_parameters(params), spec)
-    except TypeError as exc:
-        raise FMUExportError(f"trajectory spec: {exc}") from exc
     except CosimError as exc:
         raise FMUExportError(f"trajectory: {exc}") from exc
     np.savez(folder / "trajectory.npz", t=trajectory.t, q=trajectory.q, dq=trajectory.dq,
              ddq=trajectory.ddq, period_s=np.array(trajectory.period_s))
     (folder / "trajectory_spec.json").write_text(
         json.dumps(dataclasses.asdict(spec), indent=2, sort_keys=True) + "\n")
-    return "trajectory.npz", "trajectory_spec.json"
-
-
-def _trajectory_fields(source: Any) -> dict[str, Any]:
-    if source is None:
-        return {}
-    if isinstance(source, Mapping):
-        return dict(source)
-    path = Path(source)
-    table = read_toml(path, FMUExportError, "no such trajectory spec file")
-    return dict(table.get("trajectory", table))
-
-
-def load_trajectory(path: Path) -> SimpleNamespace:
-    """A stored trajectory (``t``, ``q``, ``dq``, ``ddq``, ``period_s``), as TrackingUnit takes."""
-    with np.load(path, allow_pickle=False) as data:
-        return SimpleNamespace(t=data["t"], q=data["q"], dq=data["dq"], ddq=data["ddq"],
-                               period_s=float(data["period_s"]))
+    return "trajectory.npz"
 
 
 # -- run side: make the unit ---------------------------------------------------------------------
@@ -279,4 +326,4 @@ def build_unit(folder: str | Path, name: str | None = None) -> Unit:
     """The unit described by the unit folder ``folder``, called ``name`` (default: its kind)."""
     folder = Path(folder)
     spec = read_spec(folder)
-    return KINDS[spec["kind"]].build(spec, folder, name or spec["kind"])
+    return UNITS.build(spec["kind"], name or spec["kind"], spec["args"], base=folder)

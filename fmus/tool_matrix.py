@@ -107,7 +107,7 @@ def export_all(folder: Path) -> dict[str, Path]:
     from controllers.inverse_map import TrainingOptions, train_inverse_map
     from fmus.native import NATIVE_UNITS, export_native
     from fmus.python_export import export_python_fmu
-    from fmus.registry import KINDS
+    from fmus.registry import UNITS
 
     folder.mkdir(parents=True, exist_ok=True)
     maps = {}
@@ -118,11 +118,12 @@ def export_all(folder: Path) -> dict[str, Path]:
         maps[leg] = train_inverse_map(x, y, TrainingOptions(max_epochs=5), seed=seed).map.save(
             folder / f"map_{leg}.npz")
     out = {}
-    for kind in KINDS:
+    for kind in UNITS:
         weights = maps["l"] if kind == "inverse-map" else maps if kind == "tracking" else None
         for fmi in (2, 3):
             out[f"python {kind} fmi{fmi}"] = export_python_fmu(
-                kind, fmi, folder / f"py_{kind}_{fmi}.fmu", weights=weights)
+                kind, fmi, folder / f"py_{kind}_{fmi}.fmu",
+                args={"weights": weights} if weights else None)
     for kind in NATIVE_UNITS:
         for fmi in (2, 3):
             out[f"native {kind} fmi{fmi}"] = export_native(

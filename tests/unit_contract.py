@@ -1,8 +1,10 @@
 """The one contract every unit must pass, native or FMU (STYLE.md point 10).
 
 ``check_unit_contract(make_unit, inputs, steps, step_size)`` checks lifecycle order, declared
-variables, finite outputs, determinism across two fresh instances and across reset, and (where the
-unit declares it) the get/set state round trip. Area tests call it on their own units.
+variables, finite outputs, determinism across two fresh instances and across reset, determinism
+per seed (a unit with a ``seed`` parameter: the same seed repeats its run, another seed changes
+it) and (where the unit declares it) the get/set state round trip.
+``tests/fmus/test_registry.py`` runs it on every registered unit kind, native and as FMUs.
 """
 
 from __future__ import annotations
@@ -27,9 +29,21 @@ def _drive(unit: Unit, inputs: Mapping[str, float], steps: int, h: float) -> lis
     return rows
 
 
-def _start(unit: Unit) -> None:
+def _start(unit: Unit, seed: int | None = None) -> None:
+    if seed is not None:
+        unit.set("seed", seed)
     unit.enter_initialization_mode(0.0)
     unit.exit_initialization_mode()
+
+
+def _seeded_run(make_unit: Callable[[], Unit], inputs: Mapping[str, float], steps: int, h: float,
+                seed: int) -> list[list[float]]:
+    unit = make_unit()
+    _start(unit, seed)
+    rows = _drive(unit, inputs, steps, h)
+    unit.terminate()
+    unit.close()
+    return rows
 
 
 def check_unit_contract(
@@ -64,6 +78,13 @@ def check_unit_contract(
     unit.reset()
     _start(unit)
     assert _drive(unit, inputs, steps, h) == first, "reset must give the same run again"
+
+    if unit.has_variable("seed"):
+        seeded = _seeded_run(make_unit, inputs, steps, h, seed=7)
+        assert _seeded_run(make_unit, inputs, steps, h, seed=7) == seeded, \
+            "the same seed must give the same run"
+        assert _seeded_run(make_unit, inputs, steps, h, seed=8) != seeded, \
+            "another seed must give another run"
 
     if unit.can_get_set_state:
         snapshot = unit.get_state()

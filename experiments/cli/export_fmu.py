@@ -1,6 +1,10 @@
 """``tendon-cosim export-fmu UNIT --fmi 2|3 --out FILE.fmu``: a project unit as a standard FMU.
 
-Python FMUs (default) come from :func:`fmus.python_export.export_python_fmu`; ``--native``
+UNIT is a kind of the unit registry (:data:`fmus.registry.UNITS`), built from its arguments:
+``--arg KEY=VALUE`` (a TOML value, e.g. ``--arg 'mode="split"'``) and the shorthands
+``--params`` (``parameter_file``), ``--weights`` (``weights``) and ``--trajectory``
+(``trajectory``). Python FMUs (default) come from :func:`fmus.python_export.export_python_fmu`;
+``--native``
 hands over to ``fmus.native.export_native(unit, fmi, out, weights)`` (C FMUs from CasADi) when
 that module is installed. The FMU file appears only once complete.
 """
@@ -13,7 +17,8 @@ from typing import Any
 
 import click
 
-from fmus.registry import KINDS
+from experiments.config import parse_overrides
+from fmus.registry import UNITS
 
 
 @click.command("export-fmu")
@@ -29,29 +34,31 @@ from fmus.registry import KINDS
               help="Parameter file copied into the FMU (default: models/params/paper_biped.toml).")
 @click.option("--trajectory", "trajectory", type=click.Path(path_type=Path), default=None,
               help="tracking only: TOML of TrajectorySpec fields (default: the spec's defaults).")
+@click.option("--arg", "arg_items", multiple=True, metavar="KEY=VALUE",
+              help="An argument of the unit kind, VALUE a TOML value, e.g. --arg 'mode=\"split\"'.")
 @click.option("--native", is_flag=True, help="C FMU without Python (tendon-motor, inverse-map).")
 def export_fmu(unit: str, fmi: str, out: Path, weights: tuple[str, ...], params: Path | None,
-               trajectory: Path | None, native: bool) -> None:
+               trajectory: Path | None, arg_items: tuple[str, ...], native: bool) -> None:
     """Export UNIT (plant, tendon-motor, babbling-naive, babbling-natural, inverse-map,
     tracking) as an FMU."""
     from cosim.errors import CosimError
 
-    if unit not in KINDS:
-        raise click.BadParameter(f"unknown unit '{unit}', expected one of: {', '.join(KINDS)}",
+    if unit not in UNITS:
+        raise click.BadParameter(f"unknown unit '{unit}', expected one of: {', '.join(UNITS)}",
                                  param_hint="UNIT")
     try:
         parsed = _parse_weights(unit, weights)
         if native:
+            if arg_items:
+                raise click.BadParameter("--native takes no --arg", param_hint="--native")
             path = _export_native(unit, int(fmi), out, parsed, params, trajectory)
         else:
             from fmus.python_export import export_python_fmu
 
-            options = {"trajectory": trajectory} if trajectory is not None else None
-            if trajectory is not None and unit != "tracking":
-                raise click.BadParameter(f"only tracking takes a trajectory, not '{unit}'",
-                                         param_hint="--trajectory")
-            path = export_python_fmu(unit, int(fmi), out, weights=parsed, params=params,
-                                     options=options)
+            args = parse_overrides(arg_items, option="--arg")
+            shorthands = {"parameter_file": params, "weights": parsed, "trajectory": trajectory}
+            args.update({k: v for k, v in shorthands.items() if v is not None})
+            path = export_python_fmu(unit, int(fmi), out, args=args)
     except CosimError as exc:
         raise click.ClickException(str(exc)) from exc
     click.echo(f"wrote {path}")

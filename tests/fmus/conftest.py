@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from fmus.python_export import export_python_fmu
-from fmus.registry import KINDS
+from fmus.registry import UNITS
 
 FMI = (2, 3)
 
@@ -33,6 +33,7 @@ def map_files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
 
 
 def export_arguments(kind: str, maps: dict[str, Path]) -> dict:
+    """The arguments a kind needs beyond its defaults: the trained maps' files."""
     if kind == "inverse-map":
         return {"weights": maps["l"]}
     if kind == "tracking":
@@ -46,5 +47,5 @@ def python_fmus(tmp_path_factory: pytest.TempPathFactory,
     """(kind, fmi) -> FMU file, for every exportable kind (the plant too, built once)."""
     folder = tmp_path_factory.mktemp("python_fmus")
     return {(kind, fmi): export_python_fmu(kind, fmi, folder / f"{kind}_{fmi}.fmu",
-                                           **export_arguments(kind, map_files))
-            for kind in KINDS for fmi in FMI}
+                                           args=export_arguments(kind, map_files))
+            for kind in UNITS for fmi in FMI}

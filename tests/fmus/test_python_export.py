@@ -15,9 +15,11 @@ from cosim.errors import FMUExportError, StepError, UnitError
 from cosim.fmu import load_fmu, validate_fmu
 from cosim.unit import Unit
 from fmus.python_export import export_python_fmu
-from fmus.registry import KINDS
+from fmus.registry import UNITS
 
-CASES = [(kind, fmi) for kind in KINDS for fmi in (2, 3)]
+from .conftest import export_arguments
+
+CASES = [(kind, fmi) for kind in UNITS for fmi in (2, 3)]
 IDS = [f"{kind}-fmi{fmi}" for kind, fmi in CASES]
 H = 0.005  # s, the study's control step
 STEPS = {"plant": 40}  # every other kind: DEFAULT_STEPS
@@ -31,31 +33,8 @@ RANGES = {"1": (0.0, 255.0), "m": (-0.01, 0.01), "m/s": (-0.05, 0.05), "rad": (-
 
 
 def native_unit(kind: str, maps: dict[str, Path]) -> Unit:
-    """The unit built directly by its own constructor, as a native System would."""
-    if kind == "plant":
-        from models.biped import BipedPlant
-
-        return BipedPlant("plant")
-    if kind == "tendon-motor":
-        from models.tendon_motor import TendonMotorUnit
-
-        return TendonMotorUnit("tendons")
-    if kind.startswith("babbling"):
-        from controllers.babbling import BabblingUnit
-
-        return BabblingUnit("babbler", kind=kind.split("-")[1], seed=0)
-    from controllers.inverse_map import InverseMap, InverseMapUnit
-
-    if kind == "inverse-map":
-        return InverseMapUnit("map", InverseMap.load(maps["l"]))
-    from controllers.tracking import TrackingUnit
-    from controllers.trajectory import TrajectorySpec, design_trajectory
-    from cosim.parameters import load_parameters
-    from models import PAPER_BIPED
-
-    trajectory = design_trajectory(load_parameters(PAPER_BIPED), TrajectorySpec())
-    return TrackingUnit("tracker", trajectory,
-                        maps={leg: InverseMap.load(path) for leg, path in maps.items()})
+    """The unit the registry builds in this process, as a native System would use it."""
+    return UNITS.build(kind, kind.replace("-", "_"), export_arguments(kind, maps))
 
 
 def inputs_at(unit: Unit, step: int, seed: int = 0) -> dict[str, float]:
@@ -221,7 +200,7 @@ def test_different_python_fmus_in_one_process_do_not_share_state(python_fmus, ma
     from controllers.inverse_map import InverseMap, InverseMapUnit
 
     right = export_python_fmu("inverse-map", fmi, tmp_path / "right.fmu",
-                              weights=map_files["r"])
+                              args={"weights": map_files["r"]})
     pairs = [
         (native_unit("babbling-naive", map_files), python_fmus["babbling-naive", fmi]),
         (native_unit("babbling-natural", map_files), python_fmus["babbling-natural", fmi]),
@@ -342,16 +321,18 @@ def test_unreadable_weights_are_refused_and_the_old_fmu_is_kept(tmp_path):
     out = tmp_path / "m.fmu"
     out.write_bytes(b"previous")
     with pytest.raises(FMUExportError, match="bad.npz"):
-        export_python_fmu("inverse-map", 2, out, weights=bad)
+        export_python_fmu("inverse-map", 2, out, args={"weights": bad})
     assert out.read_bytes() == b"previous"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.npz", "m.fmu"]
 
 
 def test_weights_or_params_for_a_unit_that_takes_none_are_refused(tmp_path, map_files):
-    with pytest.raises(FMUExportError, match="takes no weights"):
-        export_python_fmu("plant", 2, tmp_path / "p.fmu", weights=map_files["l"])
-    with pytest.raises(FMUExportError, match="reads no parameter file"):
-        export_python_fmu("babbling-naive", 2, tmp_path / "b.fmu", params=tmp_path / "x.toml")
+    with pytest.raises(FMUExportError, match="unit 'plant': .*'weights': no such variable"):
+        export_python_fmu("plant", 2, tmp_path / "p.fmu", args={"weights": map_files["l"]})
+    with pytest.raises(FMUExportError, match="takes no argument\\(s\\) parameter_file"):
+        export_python_fmu("babbling-naive", 2, tmp_path / "b.fmu",
+                          args={"parameter_file": tmp_path / "x.toml"})
     with pytest.raises(FMUExportError, match="one weights file per leg"):
-        export_python_fmu("tracking", 2, tmp_path / "t.fmu", weights={"l": map_files["l"]})
+        export_python_fmu("tracking", 2, tmp_path / "t.fmu",
+                          args={"weights": {"l": map_files["l"]}})
     assert not any(p.suffix == ".fmu" for p in tmp_path.iterdir())
