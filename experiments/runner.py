@@ -37,6 +37,7 @@ import sys
 import threading
 import time
 import traceback
+import warnings
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from importlib import metadata
@@ -323,6 +324,7 @@ class _Worker:
             self.conn.send((spec, trajectory))
 
     def stop(self) -> None:
+        """End a worker whose death was already reported as its trial's failure."""
         self.ask_to_stop()
         self.join()
 
@@ -331,13 +333,28 @@ class _Worker:
         with contextlib.suppress(OSError):
             self.conn.send(None)
 
-    def join(self) -> None:
-        """Wait up to 5 s for the process to exit, then kill it; close the pipe."""
-        self.process.join(timeout=5)
+    def join(self) -> str | None:
+        """Wait for the process to exit (killed after :data:`STOP_TIMEOUT_S`); close the pipe.
+        Returns how its ending went wrong (a kill, an error exit code), or None."""
+        self.process.join(timeout=STOP_TIMEOUT_S)
+        problem = None
         if self.process.is_alive():
             self.process.kill()
             self.process.join()
+            problem = f"did not end within {STOP_TIMEOUT_S:g} s of being asked to stop: killed"
+        elif self.process.exitcode != 0:
+            problem = _death(self.process.exitcode, "after its last trial")
         self.conn.close()
+        return problem
+
+
+STOP_TIMEOUT_S = 30.0
+"""Seconds a worker asked to stop may take to end (its interpreter's teardown takes ~1 s)."""
+
+
+class WorkerExitWarning(RuntimeWarning):
+    """A worker process asked to stop ended badly (a crash at teardown, a hang): its trials'
+    results are stored, but the crash is reported, not hidden."""
 
 
 def run_on_processes(
@@ -372,7 +389,9 @@ def run_on_processes(
         for w in pool:  # all at once: each takes ~1 s to exit, they need not queue for it
             w.ask_to_stop()
         for w in pool:
-            w.join()
+            problem = w.join()
+            if problem is not None:
+                warnings.warn(f"worker {w.name}: {problem}", WorkerExitWarning, stacklevel=2)
 
 
 def _receive(w: _Worker) -> Event | None:
@@ -395,14 +414,14 @@ def _receive(w: _Worker) -> Event | None:
     return Event("failed", spec.trial_id, w.name, text=_death(w.process.exitcode))
 
 
-def _death(code: int | None) -> str:
+def _death(code: int | None, when: str = "while running this trial") -> str:
     if code is not None and code < 0:
         try:
             name = signal.Signals(-code).name
         except ValueError:
             name = f"signal {-code}"
-        return f"worker process killed by {name} (exit code {code}) while running this trial"
-    return f"worker process exited with code {code} while running this trial"
+        return f"worker process killed by {name} (exit code {code}) {when}"
+    return f"worker process exited with code {code} {when}"
 
 
 def worker_main(conn: Connection, parent_pid: int, trial: TrialFunction = run_trial) -> None:

@@ -2,11 +2,13 @@
 
 Module-level functions, so that worker processes and Dask workers import them by name. Each
 fails in one way the runner must survive: an error raised from the trial, ``os.abort()`` in the
-process that runs it, or a null-pointer read through ctypes (a real segmentation fault).
+process that runs it, or a null-pointer read through ctypes (a real segmentation fault); or
+it succeeds in failing and leaves its process to abort at interpreter teardown.
 """
 
 from __future__ import annotations
 
+import atexit
 import ctypes
 import os
 from typing import Any
@@ -41,3 +43,10 @@ def segfault(spec: TrialSpec, progress: Progress | None = None,
     """Every trial reads address 0: the process dies of SIGSEGV."""
     ctypes.string_at(0)
     raise AssertionError("unreachable: reading address 0 returned")
+
+
+def abort_at_exit(spec: TrialSpec, progress: Progress | None = None,
+                  trajectory: Any = None) -> TrialResult:
+    """Every trial raises, and its process aborts when its interpreter ends."""
+    atexit.register(os.abort)
+    raise TrialFailure(f"trial made to fail by the test: raise, abort at exit ({spec.trial_id})")

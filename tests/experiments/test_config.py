@@ -56,6 +56,17 @@ def test_plant_override_must_be_a_number_and_hip_height_is_reserved(tmp_path):
         load_config(write(tmp_path, 'name = "x"\n[plant]\nhip_height = 0.4\n'))
 
 
+def test_a_faults_table_is_not_part_of_a_config(tmp_path):
+    """Failing trials are the tests' own trial functions, never a key of a study's config."""
+    with pytest.raises(ConfigError, match=r"key 'faults': unknown key"):
+        load_config(write(tmp_path, 'name = "x"\n[faults]\ntrials = []\n'))
+
+
+def test_parse_overrides_names_the_option_it_parses():
+    with pytest.raises(ConfigError, match=r"--arg 'mode': expected KEY=VALUE"):
+        parse_overrides(["mode"], option="--arg")
+
+
 def test_unknown_trajectory_field_is_named(tmp_path):
     path = write(tmp_path, 'name = "x"\n[trajectory]\nperiod = 1.3\n')
     with pytest.raises(ConfigError, match=r"key 'trajectory\.period': unknown key"):

@@ -10,6 +10,7 @@ import sqlite3
 import subprocess
 import sys
 import time
+import warnings
 from pathlib import Path
 
 import psutil
@@ -17,12 +18,12 @@ import pytest
 
 from cosim.errors import TrajectoryInfeasibleError
 from experiments.grid import expand
-from experiments.runner import longest_first, run_batch
+from experiments.runner import WorkerExitWarning, longest_first, run_batch
 from experiments.store import ResultStore
 from experiments.summary import summarise_run
 
 from .conftest import TINY, tiny_config
-from .failing_trials import fail_seed_2, segfault
+from .failing_trials import abort_at_exit, fail_seed_2, segfault
 
 
 def metrics_by_id(run_dir: Path) -> dict[str, dict]:
@@ -35,8 +36,10 @@ def parallel(tmp_path_factory):
     """Seeds 0-2 on 2 local workers; seed 2 raises (naive) or aborts its worker (natural)."""
     out = tmp_path_factory.mktemp("parallel")
     cfg = tiny_config(seeds=[0, 1, 2])
-    summary = run_batch(cfg, workers=2, out=out, show_progress=False, trial=fail_seed_2)
-    return cfg, summary
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        summary = run_batch(cfg, workers=2, out=out, show_progress=False, trial=fail_seed_2)
+    return cfg, summary, caught
 
 
 @pytest.fixture(scope="module")
@@ -47,7 +50,7 @@ def serial(tmp_path_factory):
 
 
 def test_local_batch_finishes_every_healthy_trial(parallel):
-    _, summary = parallel
+    _, summary, _ = parallel
     assert summary.counts == {"pending": 0, "running": 0, "done": 4, "failed": 2}
     with ResultStore(summary.run_dir) as st:
         for row in st.trials(status="done"):
@@ -57,7 +60,7 @@ def test_local_batch_finishes_every_healthy_trial(parallel):
 
 
 def test_trial_that_raises_is_recorded_with_its_error(parallel):
-    _, summary = parallel
+    _, summary, _ = parallel
     with ResultStore(summary.run_dir) as st:
         [row] = [r for r in st.trials(status="failed") if r.babbling == "naive"]
     assert row.error.startswith("TrialFailure: trial made to fail by the test")
@@ -65,11 +68,24 @@ def test_trial_that_raises_is_recorded_with_its_error(parallel):
 
 
 def test_trial_that_kills_its_worker_is_recorded_failed_with_the_signal(parallel):
-    _, summary = parallel
+    _, summary, _ = parallel
     with ResultStore(summary.run_dir) as st:
         [row] = [r for r in st.trials(status="failed") if r.babbling == "natural"]
     assert "killed by SIGABRT" in row.error
     assert not st.series_path(row.trial_id).exists()
+
+
+def test_workers_asked_to_stop_end_with_exit_code_0(parallel):
+    _, _, caught = parallel
+    assert [str(w.message) for w in caught if issubclass(w.category, WorkerExitWarning)] == []
+
+
+def test_worker_that_aborts_at_teardown_is_reported(tmp_path):
+    cfg = tiny_config(seeds=[0], **{"babbling.types": ["naive"]})
+    with pytest.warns(WorkerExitWarning, match="local-1: .*killed by SIGABRT .*after its last"):
+        summary = run_batch(cfg, workers=1, out=tmp_path, show_progress=False,
+                            trial=abort_at_exit)
+    assert summary.counts["failed"] == 1
 
 
 def test_trial_that_segfaults_is_recorded_failed_and_the_batch_goes_on(tmp_path):
@@ -89,7 +105,7 @@ def test_serial_and_parallel_runs_give_identical_metrics(parallel, serial):
 
 
 def test_rerun_skips_finished_trials(parallel):
-    cfg, summary = parallel
+    cfg, summary, _ = parallel
     again = run_batch(cfg, workers=2, out=summary.run_dir.parent, show_progress=False,
                       trial=fail_seed_2)
     assert (again.ran, again.skipped) == (0, 6)
@@ -99,7 +115,7 @@ def test_rerun_skips_finished_trials(parallel):
 def test_rerun_of_a_changed_config_in_the_same_directory_is_refused(parallel):
     from cosim.errors import StoreError
 
-    _, summary = parallel
+    _, summary, _ = parallel
     with pytest.raises(StoreError, match="different config"):
         run_batch(tiny_config(seeds=[0]), workers=1, out=summary.run_dir.parent,
                   show_progress=False)

@@ -74,3 +74,21 @@ def test_native_flag_hands_over_to_the_native_exporter(tmp_path):
     else:
         assert "no native FMU for unit 'plant'" in result.output
     assert list(tmp_path.iterdir()) == []
+
+
+def test_arg_reaches_the_unit_kind_as_a_toml_value(tmp_path):
+    from cosim.fmu import load_fmu
+
+    out = tmp_path / "babbler.fmu"
+    result = invoke("babbling-natural", "--fmi", "2", "--out", str(out), "--arg", "seed=5")
+    assert result.exit_code == 0, result.output
+    with load_fmu(out, "babbler") as fmu:
+        assert fmu.variable("seed").start == 5
+
+
+def test_arg_that_the_kind_does_not_take_exits_1_naming_it(tmp_path):
+    result = invoke("babbling-natural", "--fmi", "2", "--out", str(tmp_path / "b.fmu"),
+                    "--arg", "speed=2")
+    assert result.exit_code == 1
+    assert "takes no argument(s) speed; it takes seed, legs, config" in result.output
+    assert list(tmp_path.iterdir()) == []
