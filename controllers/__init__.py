@@ -7,10 +7,6 @@ from controllers.babbling_naive import NaiveConfig as NaiveConfig
 from controllers.babbling_natural import NaturalConfig as NaturalConfig
 from controllers.inverse_map_net import InverseMap as InverseMap
 from controllers.inverse_map_unit import InverseMapUnit as InverseMapUnit
-from controllers.kinematics import knee_position as knee_position
-from controllers.kinematics import leg_forward_kinematics as leg_forward_kinematics
-from controllers.kinematics import leg_inverse_kinematics as leg_inverse_kinematics
-from controllers.kinematics import leg_jacobian as leg_jacobian
 from controllers.leg_parameters import LegParameters as LegParameters
 from controllers.tracking import TrackingUnit as TrackingUnit
 from controllers.trajectory import Trajectory as Trajectory

@@ -24,13 +24,20 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from controllers.kinematics import leg_forward_kinematics, leg_inverse_kinematics, leg_jacobian
 from controllers.leg_parameters import LegParameters, as_leg_parameters
 from cosim.errors import TrajectoryInfeasibleError
 from cosim.parameters import ParameterSet
+from models.leg import (
+    JOINTS,
+    TENDONS,
+    LegGeometry,
+    casadi_foot_position,
+    casadi_jacobian,
+    foot_position,
+    foot_velocity,
+    inverse_kinematics,
+)
 
-TENDONS = ("M1", "M2", "M3")
-JOINTS = ("hip", "knee")
 _CHECK_SLACK = 1e-7  # absolute slack (m, rad, m/s) when checking the solved samples
 
 
@@ -98,7 +105,7 @@ class TrajectorySpec:
     def samples_per_period(self) -> int:
         return round(self.period_s / self.dt_s)
 
-    def resolved_stance_depth_m(self, leg: LegParameters) -> float:
+    def resolved_stance_depth_m(self, leg: LegGeometry) -> float:
         """The stance depth (m), filling in the default from the foot radius."""
         if self.stance_depth_m is not None:
             return self.stance_depth_m
@@ -146,7 +153,7 @@ class Trajectory:
 
     def tendon_speeds(self) -> np.ndarray:
         """Tendon path speeds (n, 3) in m/s, moment arms times joint speeds (M1, M2, M3)."""
-        return self.dq @ self.leg.moment_arm_matrix.T
+        return self.dq @ self.leg.geometry.moment_arm_matrix.T
 
 
 def fourier_basis(
@@ -213,12 +220,12 @@ def _unit(group: str) -> str:
 class _Problem:
     """The sampled constraint groups of one request, in numpy (checks) and CasADi (solve)."""
 
-    def __init__(self, leg: LegParameters, spec: TrajectorySpec) -> None:
-        self.leg, self.spec = leg, spec
+    def __init__(self, params: LegParameters, spec: TrajectorySpec) -> None:
+        self.params, self.leg, self.spec = params, params.geometry, spec
         self.n = spec.samples_per_period
         self.t = np.arange(self.n) * spec.dt_s
         self.basis = fourier_basis(self.t, spec.period_s, spec.harmonics)
-        self.depth = spec.resolved_stance_depth_m(leg)
+        self.depth = spec.resolved_stance_depth_m(self.leg)
         self.stance_end = round(spec.stance_fraction * self.n)
         self.stance = list(range(self.stance_end + 1))
         self.swing = list(range(self.stance_end + 1, self.n))
@@ -228,10 +235,10 @@ class _Problem:
         self.front_apex = self.front[len(self.front) // 2]
         self.x_front = spec.stride_center_x_m + spec.stride_length_m / 2
         self.x_back = spec.stride_center_x_m - spec.stride_length_m / 2
-        self.v_max = spec.tendon_speed_fraction * leg.max_tendon_speed_m_s
+        self.v_max = spec.tendon_speed_fraction * params.max_tendon_speed_m_s
         m = spec.joint_margin_rad
-        self.q_low = leg.joint_limits_rad[:, 0] + m
-        self.q_high = leg.joint_limits_rad[:, 1] - m
+        self.q_low = self.leg.joint_limits_rad[:, 0] + m
+        self.q_high = self.leg.joint_limits_rad[:, 1] - m
 
     # --- checks before solving ------------------------------------------------------------------
 
@@ -245,12 +252,12 @@ class _Problem:
                     f"joint_margin_rad = {self.spec.joint_margin_rad} rad leaves no room in the "
                     f"{joint} range [{lo}, {hi}] rad",
                 )
-        reach = self.leg.thigh_length_m + self.leg.shank_length_m
+        reach = self.leg.max_reach_m
         if self.depth >= reach:
             _infeasible("stance reach", f"stance depth {self.depth} m is not within the leg's "
                                         f"reach {reach} m")
         xs = np.linspace(self.x_back, self.x_front, 41)
-        q = leg_inverse_kinematics(self.leg, xs, np.full_like(xs, -self.depth))
+        q = inverse_kinematics(self.leg, xs, np.full_like(xs, -self.depth))
         bad = ~self._within_margins(q)
         if np.any(bad):
             _infeasible(
@@ -277,7 +284,7 @@ class _Problem:
         ):
             xs = np.linspace(x0 - s.stride_tol_m, x1 + s.stride_tol_m, 81)
             z = -self.depth + height - s.swing_height_tol_m
-            if not np.any(self._within_margins(leg_inverse_kinematics(self.leg, xs, z + 0 * xs))):
+            if not np.any(self._within_margins(inverse_kinematics(self.leg, xs, z + 0 * xs))):
                 _infeasible(
                     name,
                     f"{height} m above the stance line (z = {z:.4f} m) is out of reach with the "
@@ -301,7 +308,7 @@ class _Problem:
 
     # --- the sampled constraint groups ---------------------------------------------------------
 
-    def _groups(self, q, dq, foot, foot_velocity) -> dict[str, list]:
+    def _groups(self, q, dq, foot, foot_v) -> dict[str, list]:
         """Constraint groups as lists of expressions that must be <= 0 (numpy or CasADi)."""
         s, tol = self.spec, self.spec.stance_tol_m
         x, z = foot[:, 0], foot[:, 1]
@@ -315,8 +322,8 @@ class _Problem:
                 _abs_pair(x[0] - self.x_front, s.stride_tol_m),
                 _abs_pair(x[self.stance_end] - self.x_back, s.stride_tol_m),
             ],
-            "stance direction": [foot_velocity[stance, 0]],
-            "swing direction": [-foot_velocity[self.swing, 0]],
+            "stance direction": [foot_v[stance, 0]],
+            "swing direction": [-foot_v[self.swing, 0]],
         }
         for name, window, apex, height, side in (
             ("back swing height", self.back, self.back_apex, s.back_swing_height_m, 1.0),
@@ -340,10 +347,9 @@ class _Problem:
     def violations(self, coefficients: np.ndarray) -> list[tuple[str, float]]:
         """Violated groups with their largest violation (SI units), worst first."""
         q, dq, _ = (b @ coefficients for b in self.basis)
-        foot = _numpy_foot(self.leg, q)
-        foot_velocity = np.einsum("nij,nj->ni", _numpy_jacobian(self.leg, q), dq)
+        foot = foot_position(self.leg, q)
         out = []
-        for name, parts in self._groups(q, dq, foot, foot_velocity).items():
+        for name, parts in self._groups(q, dq, foot, foot_velocity(self.leg, q, dq)).items():
             worst = max(float(np.max(np.atleast_1d(p))) for p in parts)
             if worst > _CHECK_SLACK:
                 out.append((name, worst))
@@ -363,7 +369,7 @@ class _Problem:
         blend = 0.5 - 0.5 * np.cos(np.pi * u)
         heights = s.back_swing_height_m + (s.front_swing_height_m - s.back_swing_height_m) * blend
         h[swing] = heights * np.sin(np.pi * u) ** 0.5
-        q = leg_inverse_kinematics(self.leg, x, h - self.depth)
+        q = inverse_kinematics(self.leg, x, h - self.depth)
         q = np.where(np.isnan(q), np.nanmean(q, axis=0), q)
         basis = self.basis[0]
         return np.linalg.lstsq(basis, q, rcond=None)[0]
@@ -383,18 +389,18 @@ class _Problem:
         qs, dqs = ca.SX.sym("qs", 2), ca.SX.sym("dqs", 2)
         per_sample = ca.Function(
             "foot_motion", [qs, dqs],
-            [leg_forward_kinematics(self.leg)(qs), leg_jacobian(self.leg)(qs) @ dqs],
+            [casadi_foot_position(self.leg)(qs), casadi_jacobian(self.leg)(qs) @ dqs],
         ).map(n)
-        foot, foot_velocity = (v.T for v in per_sample(q.T, dq.T))
+        foot, foot_v = (v.T for v in per_sample(q.T, dq.T))
         ties = ca.vertcat(ca.vec(q - basis @ c), ca.vec(dq - d_basis @ c))
-        groups = self._groups(q, dq, foot, foot_velocity)
+        groups = self._groups(q, dq, foot, foot_v)
         bounds = ca.vertcat(*(
             ca.vec(e) for name, parts in groups.items() if with_limits or not _is_limit(name)
             for e in parts
         ))
         nlp = {
             "x": ca.vertcat(ca.vec(c), ca.vec(q), ca.vec(dq)),
-            "f": self._objective(ca.vec(c), foot_velocity),
+            "f": self._objective(ca.vec(c), foot_v),
             "g": ca.vertcat(ties, bounds),
         }
         solver = ca.nlpsol("trajectory", "ipopt", nlp, {
@@ -410,7 +416,7 @@ class _Problem:
         coefficients = np.array(result["x"])[: guess.size, 0]
         return coefficients.reshape(shape, order="F"), status
 
-    def _objective(self, c: ca.MX, foot_velocity: ca.MX) -> ca.MX:
+    def _objective(self, c: ca.MX, foot_v: ca.MX) -> ca.MX:
         """Smooth joints (mean squared acceleration, scaled) and an even stance speed."""
         s = self.spec
         omega = 2 * np.pi / s.period_s
@@ -418,7 +424,7 @@ class _Problem:
         per_joint = dd_basis.T @ dd_basis / (self.n * omega**4)
         smooth = ca.bilin(ca.DM(np.kron(np.eye(2), per_joint)), c, c)
         v_stance = -s.stride_length_m / (s.stance_fraction * s.period_s)
-        stance_v = foot_velocity[: self.stance_end + 1, 0]
+        stance_v = foot_v[: self.stance_end + 1, 0]
         even = ca.sumsqr(stance_v - v_stance) / ((self.stance_end + 1) * v_stance**2)
         return smooth + even
 
@@ -426,31 +432,13 @@ class _Problem:
         q, dq, ddq = (b @ coefficients for b in self.basis)
         stance = np.zeros(self.n, dtype=bool)
         stance[: self.stance_end + 1] = True
-        arrays = [self.t, q, dq, ddq, _numpy_foot(self.leg, q), stance, coefficients]
+        arrays = [self.t, q, dq, ddq, foot_position(self.leg, q), stance, coefficients]
         for a in arrays:
             a.setflags(write=False)
         t, q, dq, ddq, foot, stance, coefficients = arrays
         return Trajectory(t=t, q=q, dq=dq, ddq=ddq, foot=foot, stance=stance,
-                          period_s=self.spec.period_s, spec=self.spec, leg=self.leg,
+                          period_s=self.spec.period_s, spec=self.spec, leg=self.params,
                           stance_depth_m=self.depth, coefficients=coefficients)
-
-
-def _numpy_foot(leg: LegParameters, q: np.ndarray) -> np.ndarray:
-    l1, l2 = leg.thigh_length_m, leg.shank_length_m
-    return np.column_stack([
-        l1 * np.sin(q[:, 0]) + l2 * np.sin(q[:, 0] - q[:, 1]),
-        -l1 * np.cos(q[:, 0]) - l2 * np.cos(q[:, 0] - q[:, 1]),
-    ])
-
-
-def _numpy_jacobian(leg: LegParameters, q: np.ndarray) -> np.ndarray:
-    l1, l2 = leg.thigh_length_m, leg.shank_length_m
-    c1, c12 = np.cos(q[:, 0]), np.cos(q[:, 0] - q[:, 1])
-    s1, s12 = np.sin(q[:, 0]), np.sin(q[:, 0] - q[:, 1])
-    jac = np.empty((len(q), 2, 2))
-    jac[:, 0, 0], jac[:, 0, 1] = l1 * c1 + l2 * c12, -l2 * c12
-    jac[:, 1, 0], jac[:, 1, 1] = l1 * s1 + l2 * s12, -l2 * s12
-    return jac
 
 
 def _abs_pair(value, tol):

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from controllers.trajectory import Trajectory
+from models.leg import knee_position
 
 CONDITION_HIP_HEIGHTS_M: dict[str, float] = {
     "C1 in the air": 0.60,
@@ -65,7 +66,7 @@ def _joint_profiles(ax, trajectory: Trajectory) -> None:
 
 
 def _joint_space(ax, trajectory: Trajectory) -> None:
-    limits = trajectory.leg.joint_limits_rad
+    limits = trajectory.leg.geometry.joint_limits_rad
     margin = trajectory.spec.joint_margin_rad
     _box(ax, limits, "k-", "joint limits")
     _box(ax, limits + np.array([margin, -margin]), "k--", f"margin {margin} rad")
@@ -88,7 +89,7 @@ def _foot_path(ax, trajectory: Trajectory, hip_heights_m: Mapping[str, float],
     from matplotlib.patches import Circle
 
     polygon = trajectory.foot_polygon()
-    radius = trajectory.leg.foot_radius_m
+    radius = trajectory.leg.geometry.foot_radius_m
     ax.plot(polygon[:, 0], polygon[:, 1], color="tab:blue", label="foot centre (desired)")
     stance = trajectory.foot[trajectory.stance]
     ax.plot(stance[:, 0], stance[:, 1], color="tab:blue", lw=3, alpha=0.5, label="stance")
@@ -121,10 +122,8 @@ def _foot_path(ax, trajectory: Trajectory, hip_heights_m: Mapping[str, float],
 
 
 def _draw_leg(ax, trajectory: Trajectory) -> None:
-    leg = trajectory.leg
     for index, style in ((len(trajectory.t) // 3, "0.6"), (0, "k-")):
-        hip, knee = trajectory.q[index]
-        knee_point = leg.thigh_length_m * np.array([np.sin(hip), -np.cos(hip)])
+        knee_point = knee_position(trajectory.leg.geometry, trajectory.q[index])
         foot = trajectory.foot[index]
         ax.plot([0, knee_point[0], foot[0]], [0, knee_point[1], foot[1]], style, lw=2,
                 marker="o", ms=4)

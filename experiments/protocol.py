@@ -34,6 +34,7 @@ from cosim.errors import ConfigError, CosimError, MetricInputError
 from cosim.parameters import ParameterSet, load_parameters
 from experiments.config import ExperimentConfig, build_dataclass
 from experiments.grid import TrialSpec
+from models.leg import foot_position
 
 LEGS = ("l", "r")
 MOTORS = (1, 2, 3)
@@ -321,15 +322,7 @@ def desired_for_leg(track: dict[str, np.ndarray], trajectory: Any,
     """Desired (hip, knee) angles (n, 2), as the tracker played them at the recorded samples,
     and the hip-frame foot position (n, 2) they put the foot at."""
     q = np.column_stack([track[f"tracker.q_des_hip_{leg}"], track[f"tracker.q_des_knee_{leg}"]])
-    return q, _foot_of(trajectory, q)
-
-
-def _foot_of(trajectory: Any, q: np.ndarray) -> np.ndarray:
-    leg = trajectory.leg
-    l1, l2 = leg.thigh_length_m, leg.shank_length_m
-    x = l1 * np.sin(q[:, 0]) + l2 * np.sin(q[:, 0] - q[:, 1])
-    z = -l1 * np.cos(q[:, 0]) - l2 * np.cos(q[:, 0] - q[:, 1])
-    return np.column_stack([x, z])
+    return q, foot_position(trajectory.leg.geometry, q)
 
 
 def _foot(rec: dict[str, np.ndarray], leg: str) -> np.ndarray:

@@ -5,11 +5,13 @@ from pathlib import Path
 PARAMS_DIR = Path(__file__).parent / "params"
 PAPER_BIPED = PARAMS_DIR / "paper_biped.toml"
 
-from models.biped import BipedPlant  # noqa: E402
-from models.biped_params import BipedParameters, load_biped_parameters  # noqa: E402
-
-# tendon-motor unit and pictures, imported on first use (casadi / matplotlib load only if needed)
+# everything is imported on first use: the plant (Exudyn, compiled kernels), the tendon-motor unit
+# (casadi) and the pictures (matplotlib) load only if needed, and importing the leg's geometry
+# (models.leg, models.motor_parameters) loads no plant code
 _LAZY = {
+    "BipedPlant": "models.biped",
+    "BipedParameters": "models.biped_params",
+    "load_biped_parameters": "models.biped_params",
     "MotorParameters": "models.tendon_motor",
     "TendonMotorUnit": "models.tendon_motor",
     "fill_dae_builder": "models.tendon_motor",
@@ -29,5 +31,4 @@ def __getattr__(name: str):
     raise AttributeError(f"module 'models' has no attribute '{name}'")
 
 
-__all__ = ["PAPER_BIPED", "PARAMS_DIR", "BipedParameters", "BipedPlant", "load_biped_parameters",
-           *_LAZY]
+__all__ = ["PAPER_BIPED", "PARAMS_DIR", *_LAZY]

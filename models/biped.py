@@ -55,6 +55,7 @@ from models.biped_compiled import BipedCompiled
 from models.biped_forces import S_ACC, S_AUX, S_FEET_HIP, S_HIP, S_Q, S_QD
 from models.biped_params import BipedParameters, load_biped_parameters
 from models.biped_physics import BipedPhysics, PhysicsState
+from models.leg import foot_position
 
 BACKENDS: dict[str, type[BipedPhysics]] = {"exudyn": BipedPhysics, "compiled": BipedCompiled}
 
@@ -83,12 +84,9 @@ def _start_lift(params: BipedParameters, angles: np.ndarray) -> float:
     """Carriage lift (m) that puts the lower foot of the start pose on the ground: where the
     legs reach below the ground the carriage starts resting on its feet, not on its support
     with the feet inside the ground (the penalty contact would launch it)."""
-    lift = 0.0
-    for hip, knee in angles.reshape(2, 2):
-        foot_z = -params.thigh_length * math.cos(hip) - params.shank_length * math.cos(hip - knee)
-        depth = params.ground_height + params.foot_radius - (params.hip_height + foot_z)
-        lift = max(lift, depth)
-    return lift
+    foot_z = foot_position(params.leg, angles.reshape(2, 2))[:, 1]
+    depth = params.ground_height + params.foot_radius - (params.hip_height + foot_z)
+    return max(0.0, float(np.max(depth)))
 
 
 class BipedPlant(PythonUnit):

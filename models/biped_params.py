@@ -1,7 +1,9 @@
 """The biped's parameter set, read from a TOML parameter file and validated (types, units, ranges).
 
-Every quantity the plant uses is read here, once, with its SI unit checked, so that a wrong file
-fails at load time with the file and key named, never inside a simulation.
+Every quantity the plant uses is read at load time, with its SI unit checked, so that a wrong file
+fails with the file and key named, never inside a simulation: the leg's geometry by
+:mod:`models.leg`, the motor drive by :mod:`models.motor_parameters` (the readers controllers
+share), the plant-only keys here.
 """
 
 from __future__ import annotations
@@ -14,36 +16,17 @@ import numpy as np
 
 from cosim.errors import ParameterFileError
 from cosim.parameters import ParameterSet, load_parameters
+from models.leg import LegGeometry
+from models.motor_parameters import DRIVE_FIELDS, DriveParameters
 
 _POSITIVE = 1e-12
 _SPEC: dict[str, tuple[str, str, float | None, float | None]] = {
-    # field: (key, unit, minimum, maximum)
-    "thigh_length": ("geometry.thigh_length", "m", 0.01, 2.0),
-    "shank_length": ("geometry.shank_length", "m", 0.01, 2.0),
-    "foot_radius": ("geometry.foot_radius", "m", 0.0, 0.2),
-    "hip_min": ("joint_limits.hip_min", "rad", -3.2, 3.2),
-    "hip_max": ("joint_limits.hip_max", "rad", -3.2, 3.2),
-    "knee_min": ("joint_limits.knee_min", "rad", -3.2, 3.2),
-    "knee_max": ("joint_limits.knee_max", "rad", -3.2, 3.2),
+    # field: (key, unit, minimum, maximum) of the plant-only keys
     "limit_stiffness": ("joint_limits.stiffness", "N*m/rad", 0.0, None),
     "limit_dissipation": ("joint_limits.dissipation", "s/rad", 0.0, None),
-    "spool_radius": ("routing.spool_radius", "m", _POSITIVE, 0.1),
-    "nominal_voltage": ("motor.nominal_voltage", "V", _POSITIVE, 1000.0),
-    "no_load_speed": ("motor.no_load_speed", "rad/s", _POSITIVE, None),
-    "terminal_resistance": ("motor.terminal_resistance", "Ohm", _POSITIVE, None),
-    "terminal_inductance": ("motor.terminal_inductance", "H", 0.0, None),
-    "torque_constant": ("motor.torque_constant", "N*m/A", 0.0, 10.0),
-    "rotor_inertia": ("motor.rotor_inertia", "kg*m^2", _POSITIVE, 1.0),
-    "no_load_current": ("motor.no_load_current", "A", 0.0, 100.0),
-    "motor_viscous_friction": ("motor.viscous_friction", "N*m*s/rad", 0.0, None),
-    "motor_friction_velocity": ("motor.friction_velocity", "rad/s", _POSITIVE, None),
-    "pwm_max_count": ("pwm.max_count", "1", 1.0, None),
-    "pwm_max_voltage": ("pwm.max_voltage", "V", 0.0, 1000.0),
     "tendon_stiffness": ("tendon.stiffness", "N/m", 0.0, None),
     "tendon_damping": ("tendon.damping", "N*s/m", 0.0, None),
     "tendon_slack": ("tendon.slack", "m", -0.1, 0.5),
-    "gear_efficiency": ("gearhead.efficiency", "1", _POSITIVE, 1.0),
-    "gear_ratio": ("gearhead.ratio", "1", _POSITIVE, 10000.0),
     "sled_mass": ("mass.sled_mass", "kg", 0.0, 100.0),
     "hip_mass": ("mass.hip_mass", "kg", _POSITIVE, 100.0),
     "thigh_mass": ("mass.thigh_mass", "kg", _POSITIVE, 100.0),
@@ -67,6 +50,9 @@ _SPEC: dict[str, tuple[str, str, float | None, float | None]] = {
     "stick_damping": ("ground.stick_damping", "N*s/m", 0.0, None),
     "internal_step": ("simulation.internal_step", "s", 1e-7, 0.1),
 }
+# DriveParameters field -> BipedParameters field, where the names differ
+_DRIVE_NAMES = {"viscous_friction": "motor_viscous_friction",
+                "friction_velocity": "motor_friction_velocity"}
 
 
 @dataclass(frozen=True)
@@ -124,6 +110,13 @@ class BipedParameters:
     moment_arms: tuple[tuple[float, float], ...]
 
     @property
+    def leg(self) -> LegGeometry:
+        """The geometry of one leg (both legs are the same)."""
+        return LegGeometry(self.thigh_length, self.shank_length, self.foot_radius,
+                           (self.hip_min, self.hip_max), (self.knee_min, self.knee_max),
+                           self.moment_arms)
+
+    @property
     def routing(self) -> np.ndarray:
         """Moment-arm matrix R (3, 2) in m: tau = R^T T per leg."""
         return np.array(self.moment_arms, dtype=float)
@@ -169,11 +162,17 @@ class BipedParameters:
 def load_biped_parameters(source: str | Path | ParameterSet) -> BipedParameters:
     """Read and validate the plant's parameters from a file path or a loaded ParameterSet."""
     params = source if isinstance(source, ParameterSet) else load_parameters(source)
-    values: dict[str, Any] = {}
+    leg = LegGeometry.from_parameter_set(params)
+    drive = DriveParameters.from_parameter_set(params)
+    values: dict[str, Any] = {
+        "thigh_length": leg.thigh_length_m, "shank_length": leg.shank_length_m,
+        "foot_radius": leg.foot_radius_m, "hip_min": leg.hip_limits_rad[0],
+        "hip_max": leg.hip_limits_rad[1], "knee_min": leg.knee_limits_rad[0],
+        "knee_max": leg.knee_limits_rad[1], "moment_arms": leg.moment_arms_m,
+    }
+    values.update({_DRIVE_NAMES.get(n, n): getattr(drive, n) for n in DRIVE_FIELDS})
     for name, (key, unit, lo, hi) in _SPEC.items():
         values[name] = float(params.require(key, unit, minimum=lo, maximum=hi))
-    arms = params.require("routing.moment_arms", "m", minimum=-0.2, maximum=0.2, shape=(3, 2))
-    values["moment_arms"] = tuple(tuple(float(x) for x in row) for row in arms)
     out = BipedParameters(**values)
     out.validate(params.origin)
     return out

@@ -3,8 +3,7 @@
 Drawn from joint angles, hip position and the parameter file only (no Exudyn): gantry rail and
 carriage, thigh and shank of each leg, ball feet, motors M1/M2 on the carriage and M3 on the thigh,
 tendons as lines along their routes (side of each joint from the sign of its moment arm), ground.
-Kinematics follow the parameter file's conventions: foot centre in the hip frame
-``x = L1 sin(q_hip) + L2 sin(q_hip - q_knee)``, ``z = -L1 cos(q_hip) - L2 cos(q_hip - q_knee)``.
+The legs are placed by the leg's kinematics, :mod:`models.leg`.
 """
 
 from __future__ import annotations
@@ -32,6 +31,7 @@ from matplotlib.patches import Circle, Rectangle  # noqa: E402
 from cosim.errors import RenderError  # noqa: E402
 from cosim.parameters import ParameterSet, load_parameters  # noqa: E402
 from models import PAPER_BIPED  # noqa: E402
+from models.leg import LegGeometry, knee_and_foot, segment_directions  # noqa: E402
 
 LEGS: tuple[str, ...] = ("l", "r")
 CHANNELS: tuple[str, ...] = tuple(f"{leg}{m}" for leg in LEGS for m in ("1", "2", "3"))
@@ -49,25 +49,17 @@ _TENSION_REF = 50.0  # tension drawn with the widest line (N)
 
 @dataclass(frozen=True)
 class BipedGeometry:
-    """What the drawing needs from the parameter file (m)."""
+    """What the drawing needs from the parameter file: one leg (both are alike) and the ground
+    height (m)."""
 
-    thigh_length: float
-    shank_length: float
-    foot_radius: float
-    moment_arms: np.ndarray  # (3, 2): tendon M1..M3 x (hip, knee)
+    leg: LegGeometry
     ground_height: float = 0.0
 
     @classmethod
     def from_parameters(cls, params: ParameterSet | str | Path = PAPER_BIPED) -> BipedGeometry:
         ps = params if isinstance(params, ParameterSet) else load_parameters(params)
         ground = ps.require("ground.height", "m") if "ground.height" in ps else 0.0
-        return cls(
-            thigh_length=float(ps.require("geometry.thigh_length", "m", minimum=0.0)),
-            shank_length=float(ps.require("geometry.shank_length", "m", minimum=0.0)),
-            foot_radius=float(ps.require("geometry.foot_radius", "m", minimum=0.0)),
-            moment_arms=np.asarray(ps.require("routing.moment_arms", "m", shape=(3, 2)), float),
-            ground_height=float(ground),
-        )
+        return cls(LegGeometry.from_parameter_set(ps), float(ground))
 
 
 @dataclass(frozen=True)
@@ -91,11 +83,9 @@ def leg_points(geom: BipedGeometry, pose: BipedPose, leg: str) -> dict[str, np.n
     """World positions (m) of hip, knee and foot centre, and the unit vectors of both segments."""
     qh, qk = pose.joints(leg)
     hip = np.array([pose.hip_x, pose.hip_z])
-    thigh = np.array([np.sin(qh), -np.cos(qh)])
-    shank = np.array([np.sin(qh - qk), -np.cos(qh - qk)])
-    knee = hip + geom.thigh_length * thigh
-    return {"hip": hip, "knee": knee, "foot": knee + geom.shank_length * shank,
-            "thigh": thigh, "shank": shank}
+    thigh, shank = (np.array(d) for d in segment_directions(qh, qk))
+    knee, foot = (hip + np.array(p) for p in knee_and_foot(geom.leg, qh, qk))
+    return {"hip": hip, "knee": knee, "foot": foot, "thigh": thigh, "shank": shank}
 
 
 def _front(direction: np.ndarray) -> np.ndarray:
@@ -118,7 +108,7 @@ def tendon_route(geom: BipedGeometry, pose: BipedPose, leg: str, motor: str) -> 
     """Polyline (k, 2) of one tendon: motor, past each joint it crosses on the side its moment
     arm gives (positive hip arm in front, positive knee arm behind), to its attachment."""
     pts = leg_points(geom, pose, leg)
-    arms = geom.moment_arms[int(motor) - 1]
+    arms = geom.leg.moment_arm_matrix[int(motor) - 1]
     front_t, front_s = _front(pts["thigh"]), _front(pts["shank"])
     route = [motor_positions(geom, pose, leg)[motor]]
     if arms[0] != 0.0:
@@ -162,7 +152,7 @@ class BipedDrawing:
                      "alpha": 1.0 if leg == "l" else 0.8, "zorder": 4 if leg == "l" else 2}
             a[f"thigh_{leg}"] = ax.add_line(Line2D([], [], **style))
             a[f"shank_{leg}"] = ax.add_line(Line2D([], [], **style))
-            a[f"foot_{leg}"] = ax.add_patch(Circle((0.0, 0.0), geom.foot_radius,
+            a[f"foot_{leg}"] = ax.add_patch(Circle((0.0, 0.0), geom.leg.foot_radius_m,
                                                    fc=_LEG_COLOUR[leg], ec="k", zorder=5))
             for m in ("1", "2", "3"):
                 a[f"tendon_{leg}{m}"] = ax.add_line(Line2D(
@@ -237,7 +227,7 @@ def _figure(geom: BipedGeometry, x_range: tuple[float, float], z_top: float,
 
 
 def _reach(geom: BipedGeometry) -> float:
-    return geom.thigh_length + geom.shank_length + geom.foot_radius + 0.05
+    return geom.leg.max_reach_m + geom.leg.foot_radius_m + 0.05
 
 
 def _geometry(params: ParameterSet | str | Path, ground_height: float | None) -> BipedGeometry:

@@ -43,6 +43,7 @@ from cosim.parameters import ParameterSet, load_parameters
 from cosim.unit import PythonUnit
 from models import PAPER_BIPED
 from models import tendon_motor_kernel as kernel
+from models.motor_parameters import DriveParameters
 
 LEGS: tuple[str, ...] = ("l", "r")
 MOTORS: tuple[str, ...] = ("1", "2", "3")
@@ -71,30 +72,25 @@ class MotorParameters:
     @classmethod
     def from_parameter_set(cls, params: ParameterSet | str | Path = PAPER_BIPED,
                            inductive: bool = False) -> MotorParameters:
-        """Read the motor, gearhead, PWM, spool and tendon keys of a parameter file (checked).
+        """Read the drive (:class:`models.motor_parameters.DriveParameters`, checked there) and
+        the tendon keys of a parameter file.
 
         ``inductive=False`` (the plant's choice) drops the inductance: the current is quasi-static.
         """
         ps = params if isinstance(params, ParameterSet) else load_parameters(params)
-        values = cls(
-            pwm_max=ps.require("pwm.max_count", "1", minimum=1),
-            supply_voltage=ps.require("pwm.max_voltage", "V", minimum=0.0),
-            terminal_resistance=ps.require("motor.terminal_resistance", "Ohm", minimum=1e-9),
-            terminal_inductance=ps.require("motor.terminal_inductance", "H", minimum=0.0)
-            if inductive else 0.0,
-            torque_constant=ps.require("motor.torque_constant", "N*m/A", minimum=1e-9),
-            rotor_inertia=ps.require("motor.rotor_inertia", "kg*m^2", minimum=1e-15),
-            no_load_current=ps.require("motor.no_load_current", "A", minimum=0.0),
-            viscous_friction=ps.require("motor.viscous_friction", "N*m*s/rad", minimum=0.0),
-            friction_velocity=ps.require("motor.friction_velocity", "rad/s", minimum=1e-12),
-            gear_ratio=ps.require("gearhead.ratio", "1", minimum=1e-9),
-            gear_efficiency=ps.require("gearhead.efficiency", "1", minimum=1e-6, maximum=1.0),
-            spool_radius=ps.require("routing.spool_radius", "m", minimum=1e-9),
-            tendon_stiffness=ps.require("tendon.stiffness", "N/m", minimum=0.0),
-            tendon_damping=ps.require("tendon.damping", "N*s/m", minimum=0.0),
-            tendon_slack=ps.require("tendon.slack", "m"),
+        d = DriveParameters.from_parameter_set(ps)
+        return cls(
+            pwm_max=d.pwm_max_count, supply_voltage=d.pwm_max_voltage,
+            terminal_resistance=d.terminal_resistance,
+            terminal_inductance=d.terminal_inductance if inductive else 0.0,
+            torque_constant=d.torque_constant, rotor_inertia=d.rotor_inertia,
+            no_load_current=d.no_load_current, viscous_friction=d.viscous_friction,
+            friction_velocity=d.friction_velocity, gear_ratio=d.gear_ratio,
+            gear_efficiency=d.gear_efficiency, spool_radius=d.spool_radius,
+            tendon_stiffness=float(ps.require("tendon.stiffness", "N/m", minimum=0.0)),
+            tendon_damping=float(ps.require("tendon.damping", "N*s/m", minimum=0.0)),
+            tendon_slack=float(ps.require("tendon.slack", "m")),
         )
-        return cls(**{f.name: float(getattr(values, f.name)) for f in fields(cls)})
 
     def vector(self) -> np.ndarray:
         """The ``p`` vector in field order."""

@@ -67,3 +67,16 @@ def test_routing_of_wrong_shape_is_refused(tmp_path):
                     "[[0.015, 0.0], [-0.015, 0.015]]")
     with pytest.raises(ParameterFileError, match="routing.moment_arms.*shape"):
         load_biped_parameters(path)
+
+
+def test_leg_geometry_and_drive_are_those_of_the_shared_readers():
+    from models.leg import LegGeometry
+    from models.motor_parameters import DriveParameters
+
+    params = load_biped_parameters(PAPER_BIPED)
+    raw = load_parameters(PAPER_BIPED)
+    assert params.leg == LegGeometry.from_parameter_set(raw)
+    drive = DriveParameters.from_parameter_set(raw)
+    assert (params.torque_constant, params.motor_viscous_friction, params.spool_radius) == (
+        drive.torque_constant, drive.viscous_friction, drive.spool_radius)
+    assert params.with_values(thigh_length=0.25).leg.thigh_length_m == 0.25

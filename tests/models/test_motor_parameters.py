@@ -1,0 +1,103 @@
+"""The tendon drive's parameters (models.motor_parameters): the paper's numbers, the same numbers
+and the same bounds in each of their users (the plant, the tendon-motor unit, trajectory design)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from controllers.leg_parameters import LegParameters
+from cosim.errors import ParameterFileError
+from cosim.parameters import load_parameters
+from models import PAPER_BIPED, load_biped_parameters
+from models.motor_parameters import DriveParameters
+from models.tendon_motor import MotorParameters
+
+MOTOR_HAND = {  # the paper file's [motor], [pwm], [gearhead] and routing.spool_radius
+    "pwm_max": 255.0, "supply_voltage": 24.0, "terminal_resistance": 10.0,
+    "torque_constant": 0.0245, "rotor_inertia": 8.0e-8, "no_load_current": 0.02,
+    "viscous_friction": 1.0e-7, "friction_velocity": 10.0, "gear_ratio": 21.0,
+    "gear_efficiency": 0.75, "spool_radius": 0.008,
+}
+READERS = {
+    "plant": load_biped_parameters,
+    "tendon motor": MotorParameters.from_parameter_set,
+    "trajectory design": LegParameters.from_parameter_set,
+}
+
+
+def _rewrite(tmp_path: Path, old: str, new: str) -> Path:
+    text = PAPER_BIPED.read_text(encoding="utf-8")
+    assert old in text
+    path = tmp_path / "biped.toml"
+    path.write_text(text.replace(old, new, 1), encoding="utf-8")
+    return path
+
+
+def test_reader_gives_the_paper_drive_and_its_no_load_tendon_speed():
+    d = DriveParameters.from_parameter_set(load_parameters(PAPER_BIPED))
+    assert (d.pwm_max_count, d.pwm_max_voltage, d.nominal_voltage) == (255.0, 24.0, 24.0)
+    assert (d.terminal_resistance, d.terminal_inductance, d.torque_constant) == (10.0, 5e-4,
+                                                                                 0.0245)
+    assert (d.rotor_inertia, d.no_load_current, d.no_load_speed) == (8e-8, 0.02, 970.0)
+    assert (d.viscous_friction, d.friction_velocity) == (1e-7, 10.0)
+    assert (d.gear_ratio, d.gear_efficiency, d.spool_radius) == (21.0, 0.75, 0.008)
+    assert d.max_tendon_speed == pytest.approx(970.0 / 21.0 * 0.008, rel=1e-15)
+
+
+def test_tendon_motor_reads_the_paper_motor_numbers():
+    mp = MotorParameters.from_parameter_set(PAPER_BIPED, inductive=True)
+    for name, value in MOTOR_HAND.items():
+        assert getattr(mp, name) == value, name
+    assert mp.terminal_inductance == 0.0005
+    assert MotorParameters.from_parameter_set(PAPER_BIPED).terminal_inductance == 0.0
+
+
+def test_plant_reads_the_paper_motor_numbers():
+    p = load_biped_parameters(PAPER_BIPED)
+    assert (p.pwm_max_count, p.pwm_max_voltage, p.nominal_voltage) == (255.0, 24.0, 24.0)
+    assert (p.terminal_resistance, p.terminal_inductance, p.torque_constant) == (10.0, 5e-4,
+                                                                                 0.0245)
+    assert (p.rotor_inertia, p.no_load_current, p.no_load_speed) == (8e-8, 0.02, 970.0)
+    assert (p.motor_viscous_friction, p.motor_friction_velocity) == (1e-7, 10.0)
+    assert (p.gear_ratio, p.gear_efficiency, p.spool_radius) == (21.0, 0.75, 0.008)
+
+
+def test_controllers_read_the_paper_motor_speed():
+    leg = LegParameters.from_parameter_set(load_parameters(PAPER_BIPED))
+    d = leg.drive
+    assert (d.no_load_speed, d.gear_ratio, d.spool_radius) == (970.0, 21.0, 0.008)
+    assert leg.max_tendon_speed_m_s == pytest.approx(970.0 / 21.0 * 0.008, rel=1e-15)
+
+
+@pytest.mark.parametrize("reader", READERS.values(), ids=READERS.keys())
+@pytest.mark.parametrize("key, value", [
+    ("motor.torque_constant", 20.0),  # above 10 N*m/A
+    ("motor.torque_constant", -0.01),  # a torque against the current
+    ("gearhead.ratio", 2.0e4),
+    ("gearhead.efficiency", 1.5),
+    ("routing.spool_radius", 0.5),
+    ("pwm.max_count", 0.5),
+    ("motor.no_load_speed", 0.0),
+])
+def test_every_user_refuses_the_same_out_of_range_value_naming_the_key(reader, key, value):
+    params = load_parameters(PAPER_BIPED).with_values({key: value})
+    with pytest.raises(ParameterFileError, match=key.replace(".", r"\.")):
+        reader(params)
+
+
+@pytest.mark.parametrize("reader", READERS.values(), ids=READERS.keys())
+def test_every_user_refuses_a_wrong_unit_naming_the_key(tmp_path, reader):
+    path = _rewrite(tmp_path, 'unit = "Ohm"', 'unit = "kOhm"')
+    with pytest.raises(ParameterFileError, match="motor.terminal_resistance.*kOhm"):
+        reader(load_parameters(path))
+
+
+def test_a_missing_drive_key_is_refused_naming_it(tmp_path):
+    text = PAPER_BIPED.read_text(encoding="utf-8")
+    lines = [ln for ln in text.splitlines() if not ln.startswith("no_load_current")]
+    path = tmp_path / "biped.toml"
+    path.write_text("\n".join(lines), encoding="utf-8")
+    with pytest.raises(ParameterFileError, match="missing key 'motor.no_load_current'"):
+        DriveParameters.from_parameter_set(load_parameters(path))
