@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from types import ModuleType
 from typing import Any
 
+import casadi as ca
 import numpy as np
 
 from cosim.errors import ParameterFileError
@@ -97,8 +98,8 @@ def knee_and_foot(leg: LegGeometry, hip: Any, knee: Any,
     return (l1 * tx, l1 * tz), (l1 * tx + l2 * sx, l1 * tz + l2 * sz)
 
 
-def foot_jacobian(leg: LegGeometry, hip: Any, knee: Any,
-                  xp: ModuleType = np) -> tuple[tuple[Any, Any], tuple[Any, Any]]:
+def jacobian_entries(leg: LegGeometry, hip: Any, knee: Any,
+                     xp: ModuleType = np) -> tuple[tuple[Any, Any], tuple[Any, Any]]:
     """d(foot x, z)/d(hip, knee) in m/rad, rows (x, z): each segment's direction turned by 90
     degrees, times its length; the knee moves the shank only, the other way round."""
     (tx, tz), (sx, sz) = segment_directions(hip, knee, xp)
@@ -119,16 +120,16 @@ def foot_position(leg: LegGeometry, q: np.ndarray) -> np.ndarray:
     return np.stack(knee_and_foot(leg, q[..., 0], q[..., 1])[1], axis=-1)
 
 
-def jacobian(leg: LegGeometry, q: np.ndarray) -> np.ndarray:
+def foot_jacobian(leg: LegGeometry, q: np.ndarray) -> np.ndarray:
     """d(foot x, z)/d(hip, knee) (..., 2, 2) in m/rad of joint angles q (..., 2)."""
     q = np.asarray(q, dtype=float)
-    rows = foot_jacobian(leg, q[..., 0], q[..., 1])
+    rows = jacobian_entries(leg, q[..., 0], q[..., 1])
     return np.stack([np.stack(row, axis=-1) for row in rows], axis=-2)
 
 
 def foot_velocity(leg: LegGeometry, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
     """Foot-centre velocity (..., 2) in m/s in the hip frame: J(q) @ dq, dq (..., 2) in rad/s."""
-    return np.einsum("...ij,...j->...i", jacobian(leg, q), np.asarray(dq, dtype=float))
+    return np.einsum("...ij,...j->...i", foot_jacobian(leg, q), np.asarray(dq, dtype=float))
 
 
 def reach_m(leg: LegGeometry, knee: np.ndarray | float) -> np.ndarray:
@@ -154,30 +155,24 @@ def inverse_kinematics(leg: LegGeometry, foot_x: np.ndarray, foot_z: np.ndarray)
     return q
 
 
-# -- CasADi: the same formulas as Functions of q[2] (casadi imported on first use) ---------------
-def casadi_foot_position(leg: LegGeometry) -> Any:
+# -- CasADi: the same formulas as Functions of q[2] ---------------------------------------------
+def casadi_foot_position(leg: LegGeometry) -> ca.Function:
     """``leg_fk(q[2]) -> foot[2]``: foot centre (x, z) in the hip frame, m."""
-    import casadi as ca
-
     q = ca.SX.sym("q", 2)
     foot = ca.vertcat(*knee_and_foot(leg, q[0], q[1], ca)[1])
     return ca.Function("leg_fk", [q], [foot], ["q"], ["foot"])
 
 
-def casadi_knee_position(leg: LegGeometry) -> Any:
+def casadi_knee_position(leg: LegGeometry) -> ca.Function:
     """``leg_knee(q[2]) -> knee[2]``: knee joint (x, z) in the hip frame, m."""
-    import casadi as ca
-
     q = ca.SX.sym("q", 2)
     knee = ca.vertcat(*knee_and_foot(leg, q[0], q[1], ca)[0])
     return ca.Function("leg_knee", [q], [knee], ["q"], ["knee"])
 
 
-def casadi_jacobian(leg: LegGeometry) -> Any:
+def casadi_jacobian(leg: LegGeometry) -> ca.Function:
     """``leg_jacobian(q[2]) -> J[2x2]``: d(foot x, z)/d(hip, knee), m/rad."""
-    import casadi as ca
-
     q = ca.SX.sym("q", 2)
-    rows = foot_jacobian(leg, q[0], q[1], ca)
+    rows = jacobian_entries(leg, q[0], q[1], ca)
     jac = ca.vertcat(*(ca.horzcat(*row) for row in rows))
     return ca.Function("leg_jacobian", [q], [jac], ["q"], ["J"])

@@ -11,30 +11,27 @@ from __future__ import annotations
 import math
 from types import SimpleNamespace
 
-import matplotlib
 import numpy as np
 import pytest
 
-matplotlib.use("Agg")
-
-from controllers.leg_parameters import LegParameters  # noqa: E402
-from cosim.errors import ParameterFileError  # noqa: E402
-from cosim.parameters import load_parameters  # noqa: E402
-from experiments.protocol import desired_for_leg  # noqa: E402
-from models import PAPER_BIPED  # noqa: E402
-from models.leg import (  # noqa: E402
+from controllers.leg_parameters import LegParameters
+from cosim.errors import ParameterFileError
+from cosim.parameters import load_parameters
+from experiments.protocol import desired_for_leg
+from models import PAPER_BIPED
+from models.leg import (
     LegGeometry,
     casadi_foot_position,
     casadi_jacobian,
     casadi_knee_position,
+    foot_jacobian,
     foot_position,
     foot_velocity,
     inverse_kinematics,
-    jacobian,
     knee_position,
     reach_m,
 )
-from models.render import BipedGeometry, BipedPose, leg_points  # noqa: E402
+from models.render import BipedGeometry, BipedPose, leg_points
 
 S3 = math.sqrt(3.0)
 # (hip, knee) rad -> knee (x, z), foot (x, z) in the hip frame, m
@@ -80,7 +77,7 @@ def test_casadi_jacobian_is_the_hand_jacobian(leg):
 def test_numpy_foot_and_velocity_of_trajectory_design_are_the_hand_values(leg):
     np.testing.assert_allclose(foot_position(leg, Q_HAND), FOOT_HAND, rtol=0, atol=1e-15)
     np.testing.assert_allclose(knee_position(leg, Q_HAND), KNEE_HAND, rtol=0, atol=1e-15)
-    np.testing.assert_allclose(jacobian(leg, Q_HAND[3]), JACOBIAN_HAND, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(foot_jacobian(leg, Q_HAND[3]), JACOBIAN_HAND, rtol=0, atol=1e-15)
     np.testing.assert_allclose(foot_velocity(leg, Q_HAND[3], [1.0, -2.0]), VELOCITY_HAND,
                                rtol=0, atol=1e-15)
 
@@ -131,7 +128,7 @@ def test_jacobian_is_casadis_derivative_of_the_foot_position(leg):
     qs = ca.SX.sym("q", 2)
     derived = ca.Function("d", [qs], [ca.jacobian(casadi_foot_position(leg)(qs), qs)])
     for q in _random_angles(50):
-        np.testing.assert_allclose(jacobian(leg, q), np.array(derived(q)), rtol=0, atol=1e-14)
+        np.testing.assert_allclose(foot_jacobian(leg, q), np.array(derived(q)), rtol=0, atol=1e-14)
         np.testing.assert_allclose(np.array(casadi_jacobian(leg)(q)), np.array(derived(q)),
                                    rtol=0, atol=1e-14)
 
@@ -143,13 +140,13 @@ def test_jacobian_matches_central_differences(leg):
             (foot_position(leg, q + h * e) - foot_position(leg, q - h * e)) / (2 * h)
             for e in np.eye(2)
         ])
-        np.testing.assert_allclose(jacobian(leg, q), numeric, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(foot_jacobian(leg, q), numeric, rtol=0, atol=1e-9)
 
 
 def test_foot_velocity_of_many_samples_is_each_jacobian_times_its_joint_speed(leg):
     rng = np.random.default_rng(3)
     q, dq = _random_angles(40), rng.normal(size=(40, 2))
-    expected = np.array([jacobian(leg, a) @ b for a, b in zip(q, dq, strict=True)])
+    expected = np.array([foot_jacobian(leg, a) @ b for a, b in zip(q, dq, strict=True)])
     np.testing.assert_allclose(foot_velocity(leg, q, dq), expected, rtol=0, atol=1e-15)
 
 
