@@ -16,8 +16,9 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 LAYERS = ("cosim", "models", "controllers", "fmus", "experiments")
 RANK = {package: rank for rank, package in enumerate(LAYERS)}
-CONTROLLERS_MAY_IMPORT = ("models.leg_geometry",)
-"""The modules of models that controllers may import: the leg's geometry and kinematics."""
+CONTROLLERS_MAY_IMPORT = ("models.leg", "models.motor_parameters")
+"""The modules of models that controllers may import: the leg's geometry and kinematics and the
+tendon drive's parameters (data and pure functions, no plant code)."""
 
 
 def module_files(root: Path = ROOT) -> dict[str, Path]:
