@@ -136,9 +136,9 @@ def test_a_cycle_and_an_upward_import_are_found(tmp_path):
     (tmp_path / "cosim" / "a.py").write_text("from cosim.b import x\n")
     (tmp_path / "cosim" / "b.py").write_text("def f():\n    from . import a\n")
     (tmp_path / "models" / "plant.py").write_text("")
-    (tmp_path / "models" / "leg_geometry.py").write_text("import cosim.a\n")
+    (tmp_path / "models" / "leg.py").write_text("import cosim.a\n")
     (tmp_path / "controllers" / "c.py").write_text(
-        "import models.leg_geometry\nfrom models import plant\nimport experiments\n")
+        "import models.leg\nfrom models import plant\nimport experiments\n")
     found = import_graph(tmp_path)
     assert cycles(found) == [["cosim.a", "cosim.b"]]
     assert upward(found) == ["controllers.c -> experiments", "controllers.c -> models",
