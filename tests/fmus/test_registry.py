@@ -111,6 +111,7 @@ def test_system_file_naming_a_missing_weights_file_is_refused_naming_it(tmp_path
         load_system_file(system, units=UNITS)
 
 
+@pytest.mark.slow
 def test_tracking_built_from_map_files_is_the_tracker_of_the_loaded_maps(map_files):
     from controllers.inverse_map import InverseMap
     from controllers.trajectory import TrajectorySpec, design_trajectory
