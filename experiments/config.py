@@ -23,18 +23,24 @@ Layout of a config (every key but ``name`` has a default; see ``experiments/conf
     [faults]      fault-injection hook FOR TESTING THE RUNNER ONLY (see :class:`FaultConfig`)
 
 Overrides (``load_config(path, overrides={"babbling.duration_s": 4})``) use the same dotted keys;
-``*`` stands for every element of a list (``"conditions.*.time_limit_s"``).
+``*`` stands for every element of a list (``"conditions.*.time_limit_s"``), ``[id=N]`` for the
+condition with that id (``"conditions[id=2].time_limit_s"``), the name errors give a condition.
+Every key is checked when the config is loaded, before any trial starts: an unknown key of any
+section (a ``[plant]`` key must be a BipedPlant parameter) is refused naming it and the known ones.
 """
 
 from __future__ import annotations
 
 import copy
 import dataclasses
+import difflib
 import hashlib
 import importlib
 import json
 import math
+import re
 import tomllib
+import typing
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, Literal
@@ -48,6 +54,7 @@ from pydantic import (
     field_validator,
     model_validator,
 )
+from pydantic_core import PydanticCustomError
 
 from cosim.errors import ConfigError
 from cosim.toml_file import read_toml
@@ -141,9 +148,15 @@ class PlantConfig(BaseModel):
 
     @model_validator(mode="after")
     def _numeric_overrides(self) -> PlantConfig:
-        for key, value in (self.model_extra or {}).items():
+        extra = self.model_extra or {}
+        known = plant_parameter_names() if extra else ()
+        for key, value in extra.items():
             if key in RESERVED_PLANT_KEYS:
                 raise ValueError(f"'{key}' is set by each condition, not in [plant]")
+            if key not in known:
+                raise PydanticCustomError(
+                    "unknown_plant_key", "unknown key{hint}",
+                    {"key": key, "hint": _did_you_mean(key, ("mode", "backend", *known))})
             if isinstance(value, bool) or not isinstance(value, int | float):
                 raise ValueError(f"plant parameter '{key}' must be a number, got {value!r}")
             if not math.isfinite(value):
@@ -153,6 +166,14 @@ class PlantConfig(BaseModel):
     def overrides(self) -> dict[str, float]:
         """The plant parameter overrides, as floats (SI units)."""
         return {k: float(v) for k, v in sorted((self.model_extra or {}).items())}
+
+
+def plant_parameter_names() -> tuple[str, ...]:
+    """The BipedPlant parameters a ``[plant]`` key may override (those of its unit parameters
+    that no condition sets), from the plant's own declaration."""
+    from models.biped import START_ANGLES, UNIT_PARAMETERS
+
+    return tuple(k for k in (*UNIT_PARAMETERS, *START_ANGLES) if k not in RESERVED_PLANT_KEYS)
 
 
 class ReferenceConfig(_Model):
@@ -315,7 +336,7 @@ def validate_config(
     try:
         cfg = ExperimentConfig.model_validate(raw)
     except ValidationError as exc:
-        raise ConfigError(_describe(exc, origin)) from None
+        raise ConfigError(f"{origin}: {_describe(exc, raw)}") from None
     cfg._source = origin
     if cfg.parameter_file is not None and not Path(cfg.parameter_file).is_file():
         raise ConfigError(f"{origin}: key 'parameter_file': no such file {cfg.parameter_file}")
@@ -330,7 +351,7 @@ def parse_overrides(items: Sequence[str]) -> dict[str, Any]:
     keys for :func:`load_config`; a pair that does not parse is named in the error."""
     out: dict[str, Any] = {}
     for item in items:
-        key, eq, value = item.partition("=")
+        key, eq, value = _split_override(item)
         if not eq or not key.strip():
             raise ConfigError(f"--set {item!r}: expected KEY=VALUE, e.g. babbling.duration_s=4")
         try:
@@ -341,10 +362,23 @@ def parse_overrides(items: Sequence[str]) -> dict[str, Any]:
     return out
 
 
+def _split_override(item: str) -> tuple[str, str, str]:
+    """``item`` split at its first ``=`` outside brackets (a key may hold ``[id=2]``)."""
+    depth = 0
+    for i, ch in enumerate(item):
+        depth += {"[": 1, "]": -1}.get(ch, 0)
+        if ch == "=" and depth == 0:
+            return item[:i], "=", item[i + 1:]
+    return item, "", ""
+
+
 def apply_override(raw: dict[str, Any], key: str, value: Any, origin: str) -> None:
     """Set dotted ``key`` in the raw mapping; ``*`` applies to every element of a list."""
     parts = key.split(".")
     _set_path(raw, parts, value, key, origin)
+
+
+_BY_ID = re.compile(r"^(?P<table>[A-Za-z_]\w*)\[id=(?P<id>\d+)\]$")
 
 
 def _set_path(node: Any, parts: list[str], value: Any, key: str, origin: str) -> None:
@@ -366,30 +400,98 @@ def _set_path(node: Any, parts: list[str], value: Any, key: str, origin: str) ->
         return
     if not isinstance(node, dict):
         raise ConfigError(f"{origin}: key '{key}': '{head}' is inside a value, not a table")
+    by_id = _BY_ID.match(head)
+    if by_id is not None:
+        _set_by_id(node, by_id["table"], int(by_id["id"]), rest, value, key, origin)
+        return
     if not rest:
         node[head] = value
         return
     if head not in node:
-        if head == "conditions":
-            node[head] = [c.model_dump() for c in paper_conditions()]
-        else:
-            node[head] = {}
+        node[head] = _default_table(head)
     _set_path(node[head], rest, value, key, origin)
 
 
-def _describe(exc: ValidationError, origin: str) -> str:
-    lines = []
+def _set_by_id(node: dict[str, Any], table: str, cid: int, rest: list[str], value: Any,
+               key: str, origin: str) -> None:
+    """``conditions[id=2].time_limit_s``: the entry of a list of tables with that ``id``."""
+    entries = node.setdefault(table, _default_table(table))
+    if not isinstance(entries, list):
+        raise ConfigError(f"{origin}: key '{key}': '{table}' is not a list of tables")
+    ids = [e.get("id") for e in entries if isinstance(e, dict)]
+    if cid not in ids:
+        raise ConfigError(f"{origin}: key '{key}': no entry with id = {cid} in '{table}' "
+                          f"(ids: {', '.join(map(str, ids)) or 'none'})")
+    if not rest:
+        raise ConfigError(f"{origin}: key '{key}': name a key of the entry, e.g. "
+                          f"{table}[id={cid}].time_limit_s")
+    _set_path(entries[ids.index(cid)], rest, value, key, origin)
+
+
+def _default_table(head: str) -> Any:
+    """What a key missing from the file stands for: the paper's conditions, or an empty table."""
+    return [c.model_dump() for c in paper_conditions()] if head == "conditions" else {}
+
+
+def _describe(exc: ValidationError, raw: dict[str, Any]) -> str:
+    """Every validation error on one line, each naming its dotted key (a condition by its id)."""
+    parts = []
     for err in exc.errors():
-        key = ".".join(str(p) for p in err["loc"]) or "<top>"
+        key = _key_name(err["loc"], raw)
         kind = err["type"]
         if kind == "extra_forbidden":
-            lines.append(f"{origin}: key '{key}': unknown key")
+            name = str(err["loc"][-1])
+            hint = _did_you_mean(name, _known_keys(err["loc"]))
+            parts.append(f"key '{key}': unknown key{hint}")
+        elif kind == "unknown_plant_key":
+            parts.append(f"key '{key}.{err['ctx']['key']}': {err['msg']}")
         elif kind == "missing":
-            lines.append(f"{origin}: key '{key}': missing (required)")
+            parts.append(f"key '{key}': missing (required)")
         else:
             msg = err["msg"].removeprefix("Value error, ")
-            lines.append(f"{origin}: key '{key}': {msg} (got {err.get('input')!r})")
-    return "\n".join(lines)
+            parts.append(f"key '{key}': {msg} (got {err.get('input')!r})")
+    return "; ".join(parts)
+
+
+def _key_name(loc: tuple[int | str, ...], raw: dict[str, Any]) -> str:
+    """The dotted key of an error location; an entry of ``conditions`` is named by its id
+    (``conditions[id=2].hip_height_m``), the way the file numbers them."""
+    if not loc:
+        return "<top>"
+    parts = [str(p) for p in loc]
+    conditions = raw.get("conditions")
+    if loc[0] == "conditions" and len(loc) > 1 and isinstance(loc[1], int):
+        entry = conditions[loc[1]] if isinstance(conditions, list) else None
+        cid = entry.get("id") if isinstance(entry, dict) else None
+        label = f"id={cid}" if isinstance(cid, int) else f"entry {loc[1] + 1}"
+        parts = [f"conditions[{label}]", *parts[2:]]
+    return ".".join(parts)
+
+
+def _known_keys(loc: tuple[int | str, ...]) -> tuple[str, ...]:
+    """The keys the config model accepts in the table that holds ``loc``'s last key."""
+    model: Any = ExperimentConfig
+    for part in loc[:-1]:
+        if isinstance(part, int):
+            continue
+        field = model.model_fields.get(part)
+        if field is None:
+            return ()
+        candidates = (field.annotation, *typing.get_args(field.annotation))
+        model = next((c for c in candidates if isinstance(c, type) and issubclass(c, BaseModel)),
+                     None)
+        if model is None:
+            return ()
+    return tuple(model.model_fields)
+
+
+def _did_you_mean(name: str, known: Sequence[str]) -> str:
+    """``, did you mean 'seeds'? (known: ...)``: the closest known key and the list of them."""
+    if not known:
+        return ""
+    close = difflib.get_close_matches(name, known, n=1)
+    guess = f", did you mean '{close[0]}'?" if close else ""
+    return f"{guess} (known: {', '.join(sorted(known))})"
 
 
 def _check_dataclass_sections(cfg: ExperimentConfig, origin: str) -> None:
@@ -446,6 +548,6 @@ def _check_sweep_points(cfg: ExperimentConfig, raw: dict[str, Any], origin: str)
                 ExperimentConfig.model_validate(point)
             except ValidationError as exc:
                 raise ConfigError(
-                    f"{origin}: key 'sweep.{key}'[{i}] = {value!r} is invalid:\n"
-                    + _describe(exc, origin)
+                    f"{origin}: key 'sweep.{key}'[{i}] = {value!r} is invalid: "
+                    + _describe(exc, point)
                 ) from None

@@ -1,11 +1,21 @@
-"""The ``tendon-cosim`` command line. Each command lives in its own module of this package."""
+"""The ``tendon-cosim`` command line. Each command lives in its own module of this package.
+
+Every command reports a foreseen failure as one line, ``error: ...``, and exits with one of the
+statuses of :class:`experiments.cli.errors.ExitCode` (0 success, 1 runtime failure, 2 bad input,
+3 failed trials, 4 reference mismatch, 130 interrupted); :class:`LazyGroup` applies this to all
+of them, in the console script and under click's test runner alike.
+"""
 
 from __future__ import annotations
 
 import importlib
 import sys
+from collections.abc import Sequence
+from typing import Any
 
 import click
+
+from experiments.cli.errors import EXIT_STATUS_HELP, as_cli_error
 
 # command name -> "module:attribute"; imported lazily so `tendon-cosim --help` stays fast.
 COMMANDS: dict[str, str] = {
@@ -14,12 +24,14 @@ COMMANDS: dict[str, str] = {
     "animate": "experiments.cli.animate:animate",
     "run": "experiments.cli.run:run",
     "report": "experiments.cli.report:report",
+    "summary": "experiments.cli.summary:summary",
     "export-fmu": "experiments.cli.export_fmu:export_fmu",
 }
 
 
 class LazyGroup(click.Group):
-    """A click group whose sub-commands are imported only when used."""
+    """A click group whose sub-commands are imported only when used, and whose every error is
+    one ``error:`` line with the exit status of :mod:`experiments.cli.errors`."""
 
     def list_commands(self, ctx: click.Context) -> list[str]:
         return sorted(COMMANDS)
@@ -35,29 +47,37 @@ class LazyGroup(click.Group):
             if exc.name == module_name:
                 return None
             raise
-        return getattr(module, attr)
+        command = getattr(module, attr)
+        if command.epilog is None:
+            command.epilog = EXIT_STATUS_HELP
+        return command
+
+    def main(self, args: Sequence[str] | None = None, prog_name: str | None = None,
+             complete_var: str | None = None, standalone_mode: bool = True,
+             **extra: Any) -> Any:
+        """Run the command line; a foreseen failure is printed as one line and exits with its
+        status (raised as :class:`~experiments.cli.errors.CliError` when not standalone)."""
+        try:
+            rv = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        except BaseException as exc:
+            error = as_cli_error(exc)
+            if error is None:
+                raise
+            if not standalone_mode:
+                raise error from exc
+            error.show()
+            sys.exit(error.exit_code)
+        if standalone_mode:
+            sys.exit(rv if isinstance(rv, int) else 0)
+        return rv
 
 
-@click.group(cls=LazyGroup)
+@click.group(cls=LazyGroup, epilog=EXIT_STATUS_HELP)
 @click.version_option(package_name="tendon-cosim")
 def cli() -> None:
     """tendon-cosim: co-simulation of tendon-driven legged robots."""
 
 
 def main() -> None:
-    """Console entry point; errors of the framework exit with status 1 and a one-line message."""
-    from cosim.errors import CosimError
-
-    try:
-        cli.main(standalone_mode=False)
-    except click.exceptions.Abort:
-        click.echo("aborted", err=True)
-        sys.exit(130)
-    except click.ClickException as exc:
-        exc.show()
-        sys.exit(exc.exit_code)
-    except CosimError as exc:
-        click.echo(f"error: {exc}", err=True)
-        sys.exit(1)
-    except click.exceptions.Exit as exc:
-        sys.exit(exc.exit_code)
+    """Console entry point (``tendon-cosim``)."""
+    cli.main(prog_name="tendon-cosim")

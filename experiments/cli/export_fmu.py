@@ -13,6 +13,8 @@ from typing import Any
 
 import click
 
+from experiments.cli.errors import CliError, ExitCode
+from experiments.cli.paths import OutputPath
 from fmus.registry import KINDS
 
 
@@ -20,7 +22,7 @@ from fmus.registry import KINDS
 @click.argument("unit", metavar="UNIT")
 @click.option("--fmi", "fmi", required=True, type=click.Choice(["2", "3"]),
               help="FMI version: 2 (FMI 2.0 Co-Simulation) or 3 (FMI 3.0).")
-@click.option("--out", "out", required=True, type=click.Path(path_type=Path),
+@click.option("--out", "out", required=True, type=OutputPath("file"),
               help="FMU file to write (.fmu).")
 @click.option("--weights", "weights", multiple=True, metavar="FILE|LEG=FILE",
               help="Inverse-map weights (InverseMap.save): one FILE for inverse-map, "
@@ -34,26 +36,21 @@ def export_fmu(unit: str, fmi: str, out: Path, weights: tuple[str, ...], params:
                trajectory: Path | None, native: bool) -> None:
     """Export UNIT (plant, tendon-motor, babbling-naive, babbling-natural, inverse-map,
     tracking) as an FMU."""
-    from cosim.errors import CosimError
-
     if unit not in KINDS:
         raise click.BadParameter(f"unknown unit '{unit}', expected one of: {', '.join(KINDS)}",
                                  param_hint="UNIT")
-    try:
-        parsed = _parse_weights(unit, weights)
-        if native:
-            path = _export_native(unit, int(fmi), out, parsed, params, trajectory)
-        else:
-            from fmus.python_export import export_python_fmu
+    parsed = _parse_weights(unit, weights)
+    if native:
+        path = _export_native(unit, int(fmi), out, parsed, params, trajectory)
+    else:
+        from fmus.python_export import export_python_fmu
 
-            options = {"trajectory": trajectory} if trajectory is not None else None
-            if trajectory is not None and unit != "tracking":
-                raise click.BadParameter(f"only tracking takes a trajectory, not '{unit}'",
-                                         param_hint="--trajectory")
-            path = export_python_fmu(unit, int(fmi), out, weights=parsed, params=params,
-                                     options=options)
-    except CosimError as exc:
-        raise click.ClickException(str(exc)) from exc
+        options = {"trajectory": trajectory} if trajectory is not None else None
+        if trajectory is not None and unit != "tracking":
+            raise click.BadParameter(f"only tracking takes a trajectory, not '{unit}'",
+                                     param_hint="--trajectory")
+        path = export_python_fmu(unit, int(fmi), out, weights=parsed, params=params,
+                                 options=options)
     click.echo(f"wrote {path}")
 
 
@@ -87,6 +84,6 @@ def _export_native(unit: str, fmi: int, out: Path, weights: Any, params: Path | 
     except ModuleNotFoundError as exc:
         if exc.name not in ("fmus.native", "fmus"):
             raise
-        raise click.ClickException(
-            "native export is not available: module fmus.native is not installed") from None
+        raise CliError("native export is not available: module fmus.native is not installed",
+                       ExitCode.FAILURE) from None
     return Path(native.export_native(unit, fmi, out, weights))

@@ -6,13 +6,15 @@ from pathlib import Path
 
 import click
 
+from experiments.cli.paths import OutputPath
+
 
 @click.command()
 @click.argument("run_dir", type=click.Path(file_okay=False, path_type=Path))
 @click.option(
     "--out",
     "out_dir",
-    type=click.Path(file_okay=False, path_type=Path),
+    type=OutputPath("dir"),
     default=None,
     help="Directory for the report (default: RUN_DIR/report).",
 )
@@ -24,12 +26,7 @@ import click
 )
 def report(run_dir: Path, out_dir: Path | None, animation_s: float | None) -> None:
     """Write PNG figures and a self-contained HTML report of RUN_DIR's finished trials."""
-    from cosim.errors import CosimError
     from experiments.report import ANIMATION_SECONDS, write_report
 
     seconds = ANIMATION_SECONDS if animation_s is None else animation_s
-    try:
-        page = write_report(run_dir, out_dir, animation_s=seconds)
-    except CosimError as exc:
-        raise click.ClickException(str(exc)) from None
-    click.echo(str(page))
+    click.echo(str(write_report(run_dir, out_dir, animation_s=seconds)))

@@ -1,25 +1,24 @@
 """``tendon-cosim run CONFIG.toml [--set KEY=VALUE ...]``: run (or resume) a batch, then write
 its report.
 
-Exit status: 0 when every trial is done; 1 for a bad config or an unusable run directory
-(nothing is run); 3 when the batch finished but some trials failed (their errors are in the
-database and the report; ``--allow-failures`` turns this into 0); 4 when the reference check
-failed (a trial and its re-run on the other plant backend disagree; see the report); 130 when
-interrupted.
+Exit status (see :mod:`experiments.cli.errors`): 0 when every trial is done; 2 for a bad config,
+a bad ``--set`` key or an unusable output or run directory (every key is checked before any
+trial starts; nothing is run); 3 when the batch finished but some trials failed (their errors
+are in the database and the report; ``--allow-failures`` turns this into 0); 4 when the reference
+check failed (a trial and its re-run on the other plant backend disagree; see the report); 130
+when interrupted (run the same command to resume).
 """
 
 from __future__ import annotations
 
 import signal
-import sys
 from pathlib import Path
 
 import click
 
+from experiments.cli.errors import CliError, ExitCode
+from experiments.cli.paths import OutputPath, unwritable
 from experiments.config import load_config, parse_overrides
-
-EXIT_FAILED_TRIALS = 3
-EXIT_REFERENCE_MISMATCH = 4
 
 
 @click.command("run")
@@ -39,7 +38,7 @@ EXIT_REFERENCE_MISMATCH = 4
 )
 @click.option(
     "--out",
-    type=click.Path(file_okay=False, path_type=Path),
+    type=OutputPath("dir"),
     default=None,
     help="Output directory (default: the config's output_dir); results in OUT/<name>.",
 )
@@ -71,6 +70,10 @@ def run(
 
     cfg = load_config(config, overrides=parse_overrides(overrides))
     run_dir = (out if out is not None else Path(cfg.output_dir)) / cfg.name
+    problem = unwritable(run_dir, "dir")
+    if problem is not None:
+        raise CliError(f"{run_dir} (output_dir of {config}): {problem}; give a writable --out",
+                       ExitCode.BAD_INPUT)
     click.echo(f"results: {run_dir.resolve()} (database results.sqlite, series trials/*.npz)")
     signal.signal(signal.SIGTERM, _interrupt)
     try:
@@ -83,10 +86,8 @@ def run(
             show_progress=not no_progress,
         )
     except KeyboardInterrupt:
-        click.echo(
-            "interrupted: finished trials are saved; run the same command to resume", err=True
-        )
-        sys.exit(130)
+        raise CliError("interrupted: finished trials are saved; run the same command to resume",
+                       ExitCode.INTERRUPTED) from None
     c = summary.counts
     click.echo(
         f"trials: {c['done']} done, {c['failed']} failed of {summary.total} "
@@ -96,16 +97,19 @@ def run(
     if summary.reference is not None:
         click.echo(summary.reference.describe(), err=not summary.reference.ok)
     if not no_report:
-        click.echo(f"report: {_report(summary.run_dir)}")
+        report = _report(summary.run_dir) if c["done"] else "none (no finished trials)"
+        click.echo(f"report: {report}")
     if summary.failed and not allow_failures:
-        click.echo(
-            f"{summary.failed} trial(s) failed: see the 'error' column of "
-            f"{summary.run_dir / 'results.sqlite'} or the report",
-            err=True,
+        raise CliError(
+            f"{summary.failed} of {summary.total} trial(s) failed: see their errors with "
+            f"'tendon-cosim summary {summary.run_dir}' or in the report; --retry-failed runs "
+            "them again",
+            ExitCode.FAILED_TRIALS,
         )
-        sys.exit(EXIT_FAILED_TRIALS)
     if summary.reference is not None and not summary.reference.ok:
-        sys.exit(EXIT_REFERENCE_MISMATCH)
+        raise CliError("the reference check failed (see the line above): this run's results "
+                       "are not vouched for by the reference plant; see the report",
+                       ExitCode.REFERENCE_MISMATCH)
 
 
 def _report(run_dir: Path) -> Path:

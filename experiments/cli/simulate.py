@@ -16,15 +16,17 @@ import click
 
 from cosim.errors import CosimError, MasterError
 from cosim.temp_files import temp_beside
+from experiments.cli.errors import as_cli_error
+from experiments.cli.paths import OutputPath
 
 
 @click.command()
 @click.argument("system", type=click.Path(path_type=Path))
 @click.option("--stop-time", type=float, default=None, help="Stop time, s.")
 @click.option("--step", type=float, default=None, help="Base (communication) step, s.")
-@click.option("--out", type=click.Path(dir_okay=False, path_type=Path), required=True,
+@click.option("--out", type=OutputPath("file"), required=True,
               help="CSV file to write (time first, then unit.variable columns).")
-@click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), default=None,
+@click.option("--plot", type=OutputPath("file"), default=None,
               help="PNG file to plot the outputs into.")
 @click.option("--algorithm", type=click.Choice(["jacobi", "gauss-seidel"]), default=None,
               help="Master algorithm (default: the system file's, else jacobi).")
@@ -46,7 +48,7 @@ def simulate(system: Path, stop_time: float | None, step: float | None, out: Pat
         if tmp_plot is not None:
             os.replace(tmp_plot, plot)
     except CosimError as exc:
-        raise click.ClickException(str(exc)) from None
+        raise as_cli_error(exc) from None
     click.echo(f"{out}: {len(rec)} samples of {len(rec.variables)} outputs, t = {start} .. "
                f"{rec.time[-1]:g} s" + (f"; plot {plot}" if plot is not None else ""))
 

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import click
+
+from experiments.cli.errors import CliError, ExitCode
 
 
 @click.command("validate-fmu")
@@ -17,12 +18,10 @@ def validate_fmu(fmu: Path, kind: str | None) -> None:
     from cosim.fmu import validate_fmu as run_checks
 
     if not fmu.is_file():
-        click.echo(f"error: {fmu}: no such file", err=True)
-        sys.exit(2)
+        raise CliError(f"{fmu}: no such file", ExitCode.BAD_INPUT)
     findings = run_checks(fmu, kind)
     for finding in findings:
         click.echo(f"{fmu}: {finding}")
     if findings:
-        click.echo(f"{len(findings)} finding(s) in {fmu}", err=True)
-        sys.exit(1)
+        raise CliError(f"{len(findings)} finding(s) in {fmu} (listed above)", ExitCode.FAILURE)
     click.echo(f"{fmu}: no findings")

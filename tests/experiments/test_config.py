@@ -30,9 +30,10 @@ def test_wrong_type_is_named(tmp_path):
         load_config(path)
 
 
-def test_out_of_range_value_inside_a_list_is_named(tmp_path):
-    path = write(tmp_path, 'name = "x"\n[[conditions]]\nid = 1\nhip_height_m = -0.4\n')
-    with pytest.raises(ConfigError, match=r"key 'conditions\.0\.hip_height_m'.*greater than 0"):
+def test_out_of_range_value_of_a_condition_is_named_by_the_condition_id(tmp_path):
+    path = write(tmp_path, 'name = "x"\n[[conditions]]\nid = 2\nhip_height_m = -0.4\n')
+    with pytest.raises(ConfigError,
+                       match=r"key 'conditions\[id=2\]\.hip_height_m'.*greater than 0"):
         load_config(path)
 
 
