@@ -19,7 +19,9 @@ database (before ``reference_of``) gains the column when a runner opens it.
 Consistency: every change is one transaction; a trial's .npz is written to a temporary file and
 renamed into place BEFORE its row is marked ``done``, so a ``done`` row always has its series. A
 runner killed at any moment leaves rows ``running``; the next runner (holding the lock, so no
-other runner is alive) turns them back to ``pending`` and runs them again.
+other runner is alive) turns them back to ``pending`` and runs them again. A database that is
+empty (0 bytes), damaged (fails SQLite's ``quick_check``) or not SQLite is refused, never
+recreated: the trial files beside it would be overwritten by a fresh run.
 
 Read API (for reports): ``ResultStore(run_dir).trials(status="done")`` -> list of
 :class:`TrialRow` with decoded JSON; ``load_series(trial_id)`` -> dict of arrays.
@@ -47,6 +49,8 @@ from cosim.temp_files import temp_beside
 SCHEMA_VERSION = 2
 DB_NAME = "results.sqlite"
 STATUSES = ("pending", "running", "done", "failed")
+_RECOVER = "move {run_dir} away (or delete it) to start the run afresh"
+"""What to do with a run directory whose database cannot be used (it is never recreated)."""
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -107,15 +111,37 @@ class ResultStore:
         self.series_dir = self.run_dir / "trials"
         if not create and not self.db_path.is_file():
             raise StoreError(f"{self.run_dir}: no results database ({DB_NAME}) in this directory")
+        if self.db_path.is_file() and self.db_path.stat().st_size == 0:
+            raise StoreError(f"{self.db_path}: empty file (0 bytes), not a results database; "
+                             f"it is left as it is, and so are the trial files beside it: "
+                             f"{_RECOVER.format(run_dir=self.run_dir)}")
         if create:
-            self.series_dir.mkdir(parents=True, exist_ok=True)
+            self.run_dir.mkdir(parents=True, exist_ok=True)
         self._conn = sqlite3.connect(self.db_path, timeout=60.0, isolation_level=None)
+        try:
+            self._open(create)
+        except sqlite3.DatabaseError as exc:
+            self._conn.close()
+            raise StoreError(f"{self.db_path}: damaged or not a results database ({exc}); "
+                             f"nothing was changed: {_RECOVER.format(run_dir=self.run_dir)}"
+                             ) from None
+        except BaseException:
+            self._conn.close()
+            raise
+        if create:
+            self.series_dir.mkdir(exist_ok=True)
+
+    def _open(self, create: bool) -> None:
+        """Journal settings, schema (when creating) and checks of an opened connection."""
         self._conn.row_factory = sqlite3.Row
         self._conn.execute("PRAGMA journal_mode=WAL")
         self._conn.execute("PRAGMA synchronous=FULL")
         if create:
             self._conn.executescript(_SCHEMA)
         self._check_schema(create)
+        problems = [r[0] for r in self._conn.execute("PRAGMA quick_check")]
+        if problems != ["ok"]:
+            raise sqlite3.DatabaseError(problems[0])
 
     # -- lifecycle --------------------------------------------------------------------------
     def close(self) -> None:
@@ -324,10 +350,7 @@ class ResultStore:
             raise StoreError(f"{self.db_path}: no trial '{trial_id}'")
 
     def _check_schema(self, create: bool) -> None:
-        try:
-            row = self._conn.execute("SELECT value FROM meta WHERE key='schema_version'").fetchone()
-        except sqlite3.DatabaseError as exc:
-            raise StoreError(f"{self.db_path}: not a results database ({exc})") from None
+        row = self._conn.execute("SELECT value FROM meta WHERE key='schema_version'").fetchone()
         found = None if row is None else row["value"]
         if found is None and create:
             with self.transaction() as c:

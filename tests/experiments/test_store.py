@@ -132,3 +132,46 @@ def test_schema_1_database_is_read_as_it_is_and_migrated_by_a_runner(tmp_path):
         assert [r.reference_of for r in writer.trials()] == [None, "old"]
     conn = sqlite3.connect(tmp_path / "run" / "results.sqlite")
     assert conn.execute("SELECT value FROM meta WHERE key='schema_version'").fetchone() == ("2",)
+
+
+def _written_run(tmp_path):
+    """A run directory with a database of 40 trials (several pages) and one series file."""
+    run = tmp_path / "run"
+    with ResultStore(run, create=True) as st:
+        st.bind("batch", {"name": "run"})
+        st.register([{**trial(i), "config": {"a": "x" * 2000}} for i in range(40)])
+        st.write_series("t0", {"c1.time": np.arange(3.0)})
+    return run
+
+
+@pytest.mark.parametrize("keep", [0.5, 100])
+def test_truncated_database_is_refused_saying_how_to_start_afresh(tmp_path, keep):
+    run = _written_run(tmp_path)
+    db = run / "results.sqlite"
+    data = db.read_bytes()
+    db.write_bytes(data[: int(len(data) * keep) if keep < 1 else keep])
+    before = db.read_bytes()
+    for create in (False, True):
+        with pytest.raises(StoreError, match=r"damaged or not a results database .*malformed.*"
+                           r"move .*run away \(or delete it\) to start the run afresh"):
+            ResultStore(run, create=create)
+    assert db.read_bytes() == before
+
+
+def test_empty_database_is_refused_not_recreated_and_the_series_files_stay(tmp_path):
+    run = _written_run(tmp_path)
+    (run / "results.sqlite").write_bytes(b"")
+    series = (run / "trials" / "t0.npz").read_bytes()
+    with pytest.raises(StoreError, match=r"empty file \(0 bytes\).*to start the run afresh"):
+        ResultStore(run, create=True)
+    assert (run / "results.sqlite").stat().st_size == 0
+    assert (run / "trials" / "t0.npz").read_bytes() == series
+
+
+def test_a_file_that_is_not_sqlite_is_refused(tmp_path):
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "results.sqlite").write_text("these are my notes\n" * 20)
+    with pytest.raises(StoreError, match="not a results database.*start the run afresh"):
+        ResultStore(run, create=True)
+    assert not (run / "trials").exists()
