@@ -197,12 +197,12 @@ def _wait_for_done(db: Path, proc: subprocess.Popen, timeout_s: float) -> None:
     raise AssertionError("no trial finished in time")
 
 
-def test_cli_refuses_a_bad_config_with_exit_1_naming_the_key(tmp_path):
+def test_cli_refuses_a_bad_config_with_exit_2_naming_the_key(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text('name = "bad"\n[babbling]\nduration_s = -4.0\n')
     rc = subprocess.run(cli("run", str(bad), "--out", str(tmp_path)), capture_output=True,
                         text=True, timeout=120)
-    assert rc.returncode == 1
+    assert rc.returncode == 2
     assert "key 'babbling.duration_s'" in rc.stderr and "bad.toml" in rc.stderr
     assert not (tmp_path / "bad").exists()
 
@@ -221,10 +221,10 @@ def test_cli_set_overrides_config_keys_with_toml_values(tmp_path):
         assert st.config()["plant"]["backend"] == "compiled"
 
 
-def test_cli_set_that_is_not_toml_exits_1_naming_it(tmp_path):
+def test_cli_set_that_is_not_toml_exits_2_naming_it(tmp_path):
     rc = subprocess.run(cli("run", str(TINY), "--out", str(tmp_path), "--set",
                             "plant.backend=compiled"), capture_output=True, text=True, timeout=120)
-    assert rc.returncode == 1
+    assert rc.returncode == 2
     assert "--set 'plant.backend=compiled'" in rc.stderr and 'plant.backend="compiled"' in rc.stderr
     assert not (tmp_path / "tiny").exists()
 

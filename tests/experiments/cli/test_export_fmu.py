@@ -34,7 +34,7 @@ def test_unknown_unit_exits_non_zero_naming_the_known_units(tmp_path):
 
 def test_inverse_map_without_weights_exits_non_zero(tmp_path):
     result = invoke("inverse-map", "--fmi", "3", "--out", str(tmp_path / "m.fmu"))
-    assert result.exit_code == 1
+    assert result.exit_code == 2
     assert "needs --weights" in result.output
     assert list(tmp_path.iterdir()) == []
 
@@ -51,7 +51,7 @@ def test_missing_weights_file_exits_non_zero_and_keeps_the_old_fmu(tmp_path):
     out.write_bytes(b"previous")
     result = invoke("inverse-map", "--fmi", "2", "--out", str(out), "--weights",
                     str(tmp_path / "none.npz"))
-    assert result.exit_code == 1
+    assert result.exit_code == 2
     assert "none.npz: no such file" in result.output
     assert out.read_bytes() == b"previous"
     assert [p.name for p in tmp_path.iterdir()] == ["m.fmu"]
@@ -68,9 +68,8 @@ def test_tracking_weights_must_name_their_leg(tmp_path):
 def test_native_flag_hands_over_to_the_native_exporter(tmp_path):
     """``--native`` reaches fmus.native.export_native when installed, else says it is missing."""
     result = invoke("plant", "--native", "--fmi", "3", "--out", str(tmp_path / "n.fmu"))
-    assert result.exit_code == 1
     if importlib.util.find_spec("fmus.native") is None:
-        assert "native export is not available" in result.output
+        assert result.exit_code == 1 and "native export is not available" in result.output
     else:
-        assert "no native FMU for unit 'plant'" in result.output
+        assert result.exit_code == 2 and "no native FMU for unit 'plant'" in result.output
     assert list(tmp_path.iterdir()) == []

@@ -23,7 +23,7 @@ def test_report_prints_the_path_of_the_html_it_wrote(tiny_sweep_run, tmp_path):
 
 def test_report_of_a_directory_without_results_exits_non_zero_naming_it(tmp_path):
     result = CliRunner().invoke(cli, ["report", str(tmp_path)])
-    assert result.exit_code == 1
+    assert result.exit_code == 2
     assert f"{tmp_path}: no results to report" in result.output
     assert not (tmp_path / "report" / "index.html").exists()
 
@@ -33,6 +33,6 @@ def test_report_of_a_run_whose_trials_all_failed_names_the_failure(tmp_path):
     cfg = tiny_config(seeds=[0], **{"faults.trials": faults})
     summary = run_batch(cfg, workers=0, out=tmp_path, show_progress=False)
     result = CliRunner().invoke(cli, ["report", str(summary.run_dir)])
-    assert result.exit_code == 1
+    assert result.exit_code == 2
     assert "no finished trials to report" in result.output
     assert "failed 2" in result.output and "fault injected" in result.output

@@ -72,19 +72,20 @@ def test_wrong_file_kind_and_broken_system_file_are_refused(tmp_path):
     txt = tmp_path / "system.txt"
     txt.write_text("x")
     result = invoke(str(txt), "--out", str(tmp_path / "o.csv"))
-    assert result.exit_code == 1
+    assert result.exit_code == 2
     assert "must be a .toml system file, an .ssp/.ssd or an .fmu" in result.output
     bad = tmp_path / "bad.toml"
     bad.write_text("[system]\nbase_step = 0.1\nstop_time = 1.0\n[units.a]\npython = 'x:Y'\n")
     result = invoke(str(bad), "--out", str(tmp_path / "o.csv"))
-    assert result.exit_code == 1 and "[units.a] cannot import 'x'" in result.output
+    assert result.exit_code == 2 and "[units.a] cannot import 'x'" in result.output
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.toml", "system.txt"]
 
 
-def test_console_entry_point_prints_one_line_and_exits_1(tmp_path):
+def test_console_entry_point_prints_one_error_line_and_exits_2_for_a_missing_file(tmp_path):
     code = "from experiments.cli import main; main()"
     proc = subprocess.run(
         [sys.executable, "-c", code, "simulate", str(tmp_path / "none.toml"), "--out",
          str(tmp_path / "o.csv")], capture_output=True, text=True, timeout=120)
-    assert proc.returncode == 1
+    assert proc.returncode == 2
     assert proc.stderr.strip().count("\n") == 0 and "none.toml: no such file" in proc.stderr
+    assert proc.stderr.startswith("error: ")
