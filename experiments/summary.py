@@ -18,6 +18,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from cosim.errors import ReportError, StoreError
 from experiments.config import ReferenceConfig
 from experiments.metrics.statistics import (
@@ -106,7 +108,7 @@ def summarise_run(run_dir: str | Path) -> RunSummary:
     rows = [r for r in everything if r.status == "done" and r.reference_of is None]
     failed = [(r.trial_id, r.error or "") for r in everything if r.status == "failed"]
     if not rows:
-        first = f"; first failure: {_last_line(failed[0][1])}" if failed else ""
+        first = f"; first failure: {last_line(failed[0][1])}" if failed else ""
         raise ReportError(
             f"{run_dir}: no finished trials to report (status counts: "
             + ", ".join(f"{k} {v}" for k, v in counts.items())
@@ -218,7 +220,8 @@ def _config_or_empty(store: ResultStore) -> dict[str, Any]:
         return {}
 
 
-def _last_line(text: str) -> str:
+def last_line(text: str) -> str:
+    """The last non-blank line of an error text (a traceback's exception line)."""
     lines = [line for line in text.strip().splitlines() if line.strip()]
     return lines[-1] if lines else "(no error text)"
 
@@ -241,3 +244,218 @@ def _mean(
 def _empty_interval() -> Interval:
     nan = float("nan")
     return Interval(nan, nan, nan, 0.95, 0)
+
+
+# -- the same numbers as text and as JSON -------------------------------------------------------
+SUMMARY_FORMAT = "tendon-cosim.summary/1"
+"""The ``format`` of :func:`summary_document`; its number changes only if a key changes."""
+
+CONDITION_COLUMNS = (
+    ("success", "success"),
+    ("stepped", "successes by stepping"),
+    ("speed", "speed, cm/s"),
+    ("alpha", "DFA alpha"),
+    ("rmse", "RMSE hip, knee (rad)"),
+    ("foot_rmse", "foot RMSE, mm"),
+    ("path_deviation", "path deviation, mm"),
+)
+"""Cells of one condition in :func:`condition_cells`: key and heading (as in the report)."""
+
+
+def format_rate(iv: Interval) -> str:
+    """``k/n = p % [low, high]`` of a success rate (Wilson 95 %), ``n/a`` without trials."""
+    if iv.n == 0:
+        return "n/a"
+    bounds = f"[{100 * iv.low:.0f}, {100 * iv.high:.0f}]"
+    return f"{iv.estimate * iv.n:.0f}/{iv.n} = {100 * iv.estimate:.0f} % {bounds}"
+
+
+def format_interval(iv: Interval | None, scale: float = 1.0) -> str:
+    """``mean [low, high] (n = k)`` times ``scale``; ``(n = 1)`` without bounds; ``n/a``."""
+    if iv is None:
+        return "n/a"
+    if math.isnan(iv.low):
+        return f"{iv.estimate * scale:.3g} (n = 1)"
+    return f"{iv.estimate * scale:.3g} [{iv.low * scale:.3g}, {iv.high * scale:.3g}] (n = {iv.n})"
+
+
+def format_mean(values: Sequence[float], scale: float) -> str:
+    """The plain mean of ``values`` times ``scale`` (3 significant digits), ``n/a`` if none."""
+    return f"{np.mean(values) * scale:.3g}" if values else "n/a"
+
+
+def format_number(value: float | None) -> str:
+    return "n/a" if value is None else f"{value:.2f}"
+
+
+def format_paper_value(quantity: str, value: float | str | None) -> str:
+    """A paper number as the report shows it: rates in %, p with ``~``, ``-`` where absent."""
+    if value is None:
+        return "-"
+    if isinstance(value, str):
+        return value
+    if "success rate" in quantity:
+        return f"{100 * value:.0f} %"
+    if quantity.endswith(", p"):
+        return f"~{value}"
+    return f"{value:g}"
+
+
+def condition_cells(c: ConditionSummary) -> dict[str, str]:
+    """One condition's cells of the report's per-condition table, keyed as CONDITION_COLUMNS."""
+    return {
+        "success": format_rate(c.success_rate),
+        "stepped": f"{c.stepped} of {c.successes}",
+        "speed": format_interval(c.speed, 100.0),
+        "alpha": format_interval(c.alpha),
+        "rmse": f"{format_mean(c.rmse_q_hip_rad, 1.0)}, {format_mean(c.rmse_q_knee_rad, 1.0)}",
+        "foot_rmse": format_mean(c.foot_rmse_m, 1000.0),
+        "path_deviation": format_mean(c.path_deviation_m, 1000.0),
+    }
+
+
+def paper_comparison(group: GroupSummary | None, rows: dict[str, TrialRow]) -> list[str]:
+    """This run's cells beside ``paper_reference.comparison_rows()``, in its order; the one-trial
+    spread is the group's first trial's (lowest seed in grid order)."""
+    from experiments import paper_reference
+
+    if group is None:
+        return ["not run"] * len(paper_reference.comparison_rows())
+    c2, c3 = group.conditions.get(2), group.conditions.get(3)
+    first = rows[group.trial_ids[0]]
+    one = ", ".join(format_number(first.metrics.get(f"spread_{leg}")) for leg in LEGS)
+    one += f" (seed {first.seed})"
+    test = group.dfa_tests.get((2, 3))
+    alphas = " -> ".join(
+        f"C{cid} {format_number(c.alpha.estimate if c.alpha else None)}"
+        for cid, c in sorted(group.conditions.items())
+    )
+    return [
+        one,
+        format_interval(group.spread),
+        format_rate(c2.success_rate) if c2 else "n/a",
+        format_interval(c2.speed, 100.0) if c2 else "n/a",
+        format_rate(c3.success_rate) if c3 else "n/a",
+        format_interval(c3.speed, 100.0) if c3 else "n/a",
+        alphas or "n/a",
+        f"{test.p_value:.3g}" if test else "n/a",
+    ]
+
+
+SweepPoint = tuple[dict[str, Any], list[GroupSummary]]
+
+
+def by_sweep_point(groups: Sequence[GroupSummary]) -> list[SweepPoint]:
+    """The groups in runs of equal sweep point (they come sorted by sweep point)."""
+    points: list[SweepPoint] = []
+    for g in groups:
+        if points and points[-1][0] == g.sweep:
+            points[-1][1].append(g)
+        else:
+            points.append((g.sweep, [g]))
+    return points
+
+
+def summary_document(summary: RunSummary) -> dict[str, Any]:
+    """The run's summary as JSON-able data with stable keys (format :data:`SUMMARY_FORMAT`).
+
+    SI units throughout (speeds m/s, errors m or rad); an undefined number is null. Keys:
+    ``format``, ``run_dir``, ``name``, ``counts`` (trials per status), ``sweep_keys``,
+    ``reference`` (null, or ``ok``, ``rtol``, ``atol``, ``pairs``: ``trial_id``,
+    ``reference_id``, ``backend``, ``reference_backend``, ``status``, ``compared``,
+    ``worst_key``, ``worst_difference``), ``groups`` (``babbling``, ``sweep``, ``trial_ids``,
+    ``seeds``, ``spread``, ``spread_by_leg``, ``conditions``, ``dfa_tests``), ``paper`` (the
+    paper's rows: ``quantity``, ``naive``, ``natural``, ``source``), ``failed`` (``trial_id``,
+    ``error``: its last line). An interval is ``estimate``, ``low``, ``high``, ``confidence``,
+    ``n``; a condition is ``id``, ``name``, ``trials``, ``successes``, ``stepped``,
+    ``success_rate``, ``speed_m_s``, ``speeds_m_s``, ``dfa_alpha``, ``dfa_alphas``, and the
+    means ``rmse_q_hip_rad``, ``rmse_q_knee_rad``, ``foot_rmse_m``, ``path_deviation_m``,
+    ``max_displacement_m``; a DFA test is ``from``, ``to``, ``test``, ``statistic``,
+    ``p_value``, ``n_from``, ``n_to``.
+    """
+    from experiments import paper_reference
+
+    return {
+        "format": SUMMARY_FORMAT,
+        "run_dir": str(summary.run_dir),
+        "name": summary.config.get("name", summary.run_dir.name),
+        "counts": dict(summary.counts),
+        "sweep_keys": list(summary.sweep_keys),
+        "reference": _reference_document(summary.reference),
+        "groups": [_group_document(g, summary.condition_names) for g in summary.groups],
+        "paper": [
+            {"quantity": r.quantity, "naive": r.naive, "natural": r.natural, "source": r.source}
+            for r in paper_reference.comparison_rows()
+        ],
+        "failed": [{"trial_id": t, "error": last_line(e)} for t, e in summary.failed],
+    }
+
+
+def _reference_document(check: ReferenceCheck | None) -> dict[str, Any] | None:
+    if check is None:
+        return None
+    pairs = [
+        {
+            "trial_id": p.trial_id,
+            "reference_id": p.reference_id,
+            "backend": p.backend,
+            "reference_backend": p.reference_backend,
+            "status": p.status,
+            "compared": p.compared,
+            "worst_key": p.worst.key if p.worst is not None else None,
+            "worst_difference": _finite(p.worst.difference) if p.worst is not None else None,
+        }
+        for p in check.pairs
+    ]
+    return {"ok": check.ok, "rtol": check.rtol, "atol": check.atol, "pairs": pairs}
+
+
+def _group_document(g: GroupSummary, names: dict[int, str]) -> dict[str, Any]:
+    return {
+        "babbling": g.babbling,
+        "sweep": dict(g.sweep),
+        "trial_ids": list(g.trial_ids),
+        "seeds": list(g.seeds),
+        "spread": _interval_document(g.spread),
+        "spread_by_leg": {leg: list(v) for leg, v in g.spread_by_leg.items()},
+        "conditions": [
+            {
+                "id": cid,
+                "name": names.get(cid, ""),
+                "trials": c.trials,
+                "successes": c.successes,
+                "stepped": c.stepped,
+                "success_rate": _interval_document(c.success_rate if c.trials else None),
+                "speed_m_s": _interval_document(c.speed),
+                "speeds_m_s": list(c.speeds_m_s),
+                "dfa_alpha": _interval_document(c.alpha),
+                "dfa_alphas": list(c.alphas),
+                "rmse_q_hip_rad": _plain_mean(c.rmse_q_hip_rad),
+                "rmse_q_knee_rad": _plain_mean(c.rmse_q_knee_rad),
+                "foot_rmse_m": _plain_mean(c.foot_rmse_m),
+                "path_deviation_m": _plain_mean(c.path_deviation_m),
+                "max_displacement_m": _plain_mean(c.max_displacements_m),
+            }
+            for cid, c in sorted(g.conditions.items())
+        ],
+        "dfa_tests": [
+            {"from": a, "to": b, "test": t.test, "statistic": _finite(t.statistic),
+             "p_value": _finite(t.p_value), "n_from": t.n_a, "n_to": t.n_b}
+            for (a, b), t in sorted(g.dfa_tests.items())
+        ],
+    }
+
+
+def _interval_document(iv: Interval | None) -> dict[str, Any] | None:
+    if iv is None:
+        return None
+    return {"estimate": _finite(iv.estimate), "low": _finite(iv.low), "high": _finite(iv.high),
+            "confidence": iv.confidence, "n": iv.n}
+
+
+def _plain_mean(values: Sequence[float]) -> float | None:
+    return _finite(float(np.mean(values))) if values else None
+
+
+def _finite(value: float) -> float | None:
+    return float(value) if math.isfinite(value) else None

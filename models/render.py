@@ -268,10 +268,15 @@ def render_state(pose: BipedPose, out: str | Path,
 
 
 # -- recorded runs ----------------------------------------------------------------------------
-def load_run(path: str | Path) -> dict[str, np.ndarray]:
+def load_run(path: str | Path, segment: str | None = None,
+             fixed_hip: tuple[float, float] | None = None) -> dict[str, np.ndarray]:
     """Columns of a recorded run (CSV with ``time`` first, or NPZ) by plain name.
 
-    Names like ``plant.q_hip_l`` are also reachable as ``q_hip_l``. Refuses a file that is
+    Names like ``plant.q_hip_l`` are also reachable as ``q_hip_l``. A file of several segments,
+    each with its own ``<segment>.time`` (a batch's trial file: ``babbling``, ``c1``, ``c2``,
+    ...), gives the columns of one segment: ``segment``, by default the first tracking condition
+    (:func:`default_segment`). ``fixed_hip`` (x, z in m) stands for ``hip_x``/``hip_z`` where the
+    record has none (babbling in the air records no hip position). Refuses a file that is
     missing, empty, non-numeric or lacks ``time`` or any of :data:`STATE_COLUMNS`, naming them.
     Optional ``tension_l1`` .. ``tension_r3`` columns set the tendon line widths.
     """
@@ -284,9 +289,13 @@ def load_run(path: str | Path) -> dict[str, np.ndarray]:
         columns = _read_csv(path)
     else:
         raise RenderError(f"{path}: unknown run file type '{path.suffix}' (use .csv or .npz)")
+    columns = _segment_columns(path, columns, segment)
     by_plain = dict(columns)
     for name, values in columns.items():
         by_plain.setdefault(name.rsplit(".", 1)[-1], values)
+    if fixed_hip is not None and "time" in by_plain:
+        for name, value in zip(("hip_x", "hip_z"), fixed_hip, strict=True):
+            by_plain.setdefault(name, np.full_like(by_plain["time"], float(value), dtype=float))
     missing = [c for c in ("time", *STATE_COLUMNS) if c not in by_plain]
     if missing:
         raise RenderError(f"{path}: missing columns {', '.join(missing)} "
@@ -295,9 +304,43 @@ def load_run(path: str | Path) -> dict[str, np.ndarray]:
     if time.size < 1 or np.any(np.diff(time) < 0) or not np.all(np.isfinite(time)):
         raise RenderError(f"{path}: column 'time' must be finite, non-empty and non-decreasing")
     for c in STATE_COLUMNS:
+        if by_plain[c].shape != time.shape:
+            raise RenderError(f"{path}: column '{c}' has {by_plain[c].size} samples, "
+                              f"'time' {time.size}")
         if not np.all(np.isfinite(by_plain[c])):
             raise RenderError(f"{path}: column '{c}' holds NaN or inf")
     return by_plain
+
+
+def run_segments(columns: Mapping[str, np.ndarray]) -> list[str]:
+    """The segments of a record, in file order: every ``<segment>`` with a ``<segment>.time``."""
+    return [name[: -len(".time")] for name in columns if name.endswith(".time")]
+
+
+def default_segment(segments: list[str]) -> str | None:
+    """The first tracking condition (``c1``, ``c2``, ... by number) among ``segments``, or None."""
+    conditions = [s for s in segments if s[:1] == "c" and s[1:].isdigit()]
+    return min(conditions, key=lambda s: int(s[1:])) if conditions else None
+
+
+def _segment_columns(path: Path, columns: dict[str, np.ndarray],
+                     segment: str | None) -> dict[str, np.ndarray]:
+    """The columns of one segment, prefix dropped; all columns for a file without segments."""
+    segments = run_segments(columns)
+    if not segments:
+        if segment is not None:
+            raise RenderError(f"{path}: no segments in this file (no '<segment>.time' column); "
+                              "drop --segment")
+        return columns
+    available = ", ".join(segments)
+    if segment is None:
+        segment = default_segment(segments)
+        if segment is None:
+            raise RenderError(f"{path}: holds the segments {available}; pick one with --segment")
+    elif segment not in segments:
+        raise RenderError(f"{path}: no segment '{segment}' (segments: {available})")
+    prefix = f"{segment}."
+    return {k[len(prefix):]: v for k, v in columns.items() if k.startswith(prefix)}
 
 
 def _read_npz(path: Path) -> dict[str, np.ndarray]:

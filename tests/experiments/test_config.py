@@ -184,3 +184,62 @@ def test_all_exudyn_paper_batch_is_one_override_pair_away():
     cfg = load_config(CONFIGS / "paper.toml",
                       {"plant.backend": "exudyn", "reference.trials": 0})
     assert cfg.plant.backend == "exudyn" and cfg.reference.trials == 0
+
+
+def test_misspelled_plant_key_is_named_with_the_closest_plant_parameter(tmp_path):
+    path = write(tmp_path, 'name = "x"\n[plant]\ntendon_stifness = 2000.0\n')
+    with pytest.raises(ConfigError, match=r"cfg\.toml: key 'plant\.tendon_stifness': unknown key, "
+                       r"did you mean 'tendon_stiffness'\? \(known: .*carriage_friction_force"):
+        load_config(path)
+
+
+def test_misspelled_plant_key_from_set_or_sweep_is_refused_at_load(tmp_path):
+    path = write(tmp_path, 'name = "x"\n')
+    with pytest.raises(ConfigError, match=r"key 'plant\.backnd': unknown key, did you mean "
+                       r"'backend'\?"):
+        load_config(path, overrides=parse_overrides(["plant.backnd=1"]))
+    with pytest.raises(ConfigError, match=r"key 'sweep\.plant\.contact_stifness'\[0\] = 1000\.0 "
+                       r"is invalid: key 'plant\.contact_stifness': unknown key"):
+        load_config(path, overrides={"sweep": {"plant.contact_stifness": [1000.0]}})
+
+
+def test_every_plant_key_the_config_accepts_is_a_parameter_the_plant_takes():
+    from experiments.config import plant_parameter_names
+    from models.biped import BipedPlant
+
+    names = plant_parameter_names()
+    assert "tendon_stiffness" in names and "start_q_knee_r" in names
+    assert "hip_height" not in names  # set by each condition
+    plant = BipedPlant("plant", **dict.fromkeys(names, 0.01))
+    assert all(plant[name] == 0.01 for name in names)
+    with pytest.raises(Exception, match="backnd"):
+        BipedPlant("plant", backnd=1.0)
+
+
+def test_all_unknown_keys_are_named_on_one_line(tmp_path):
+    path = write(tmp_path, 'name = "x"\nseed = [1]\n[babbling]\nduraton_s = 3.0\n')
+    with pytest.raises(ConfigError) as caught:
+        load_config(path)
+    message = str(caught.value)
+    assert "\n" not in message
+    assert "key 'seed': unknown key, did you mean 'seeds'?" in message
+    assert "key 'babbling.duraton_s': unknown key, did you mean 'duration_s'?" in message
+
+
+def test_a_condition_can_be_overridden_by_its_id():
+    cfg = load_config(CONFIGS / "paper.toml",
+                      overrides=parse_overrides(["conditions[id=3].time_limit_s=7"]))
+    assert [c.time_limit_s for c in cfg.conditions if c.id == 3] == [7.0]
+    assert all(c.time_limit_s == 60.0 for c in cfg.conditions if c.id != 3)
+
+
+def test_an_override_of_a_condition_id_that_does_not_exist_lists_the_ids():
+    with pytest.raises(ConfigError, match=r"key 'conditions\[id=5\]\.time_limit_s': no entry "
+                       r"with id = 5 in 'conditions' \(ids: 1, 2, 3\)"):
+        load_config(CONFIGS / "paper.toml", overrides={"conditions[id=5].time_limit_s": 7})
+
+
+def test_condition_error_from_an_override_names_the_condition_by_id():
+    with pytest.raises(ConfigError, match=r"key 'conditions\[id=2\]\.time_limit_s': Input should "
+                       r"be greater than 0"):
+        load_config(CONFIGS / "paper.toml", overrides={"conditions.1.time_limit_s": -1})

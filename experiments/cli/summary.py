@@ -1,0 +1,143 @@
+"""``tendon-cosim summary RUN_DIR [--format table|csv|json]``: a run's results in the terminal.
+
+The numbers are those of the HTML report (:mod:`experiments.summary`): per babbling type, sweep
+point and condition the success rate (k/n, Wilson 95 %), successes by stepping, speed, DFA alpha
+(mean [95 % t interval]) and tracking errors; the spread; this run beside the paper's numbers;
+the DFA tests; the reference check and the failed trials.
+
+- ``table`` (default): aligned text, speeds in cm/s and foot errors in mm, as in the report.
+- ``csv``: one row per babbling type x sweep point x condition, SI units, a column per swept key
+  (see :data:`CSV_COLUMNS`); an undefined number is an empty cell.
+- ``json``: :func:`experiments.summary.summary_document`, keys documented there, SI units.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import click
+
+CSV_COLUMNS = (
+    "babbling", "condition_id", "condition_name", "trials", "successes", "stepped",
+    "success_rate", "success_low", "success_high", "speed_m_s", "speed_low_m_s",
+    "speed_high_m_s", "dfa_alpha", "dfa_alpha_low", "dfa_alpha_high", "rmse_q_hip_rad",
+    "rmse_q_knee_rad", "foot_rmse_m", "path_deviation_m", "max_displacement_m", "spread",
+    "spread_low", "spread_high",
+)
+"""Columns of ``--format csv`` after ``babbling``: the swept keys come next, then the rest."""
+
+
+@click.command()
+@click.argument("run_dir", type=click.Path(file_okay=False, path_type=Path))
+@click.option("--format", "fmt", type=click.Choice(["table", "csv", "json"]), default="table",
+              show_default=True, help="table: as the report shows it; csv: one row per "
+              "condition, SI units; json: every number, stable keys, SI units.")
+def summary(run_dir: Path, fmt: str) -> None:
+    """Print RUN_DIR's per-condition results and the comparison with the paper."""
+    from experiments.summary import summarise_run, summary_document
+
+    run = summarise_run(run_dir)
+    if fmt == "json":
+        click.echo(json.dumps(summary_document(run), indent=2, allow_nan=False))
+    elif fmt == "csv":
+        click.echo(_csv(summary_document(run)), nl=False)
+    else:
+        click.echo(_text(run))
+
+
+def _csv(doc: dict[str, Any]) -> str:
+    columns = [CSV_COLUMNS[0], *doc["sweep_keys"], *CSV_COLUMNS[1:]]
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=columns, lineterminator="\n")
+    writer.writeheader()
+    for g in doc["groups"]:
+        spread = g["spread"] or {}
+        for c in g["conditions"]:
+            rate, speed, alpha = (c[k] or {} for k in ("success_rate", "speed_m_s", "dfa_alpha"))
+            row = {
+                "babbling": g["babbling"], **{k: g["sweep"].get(k) for k in doc["sweep_keys"]},
+                "condition_id": c["id"], "condition_name": c["name"], "trials": c["trials"],
+                "successes": c["successes"], "stepped": c["stepped"],
+                "success_rate": rate.get("estimate"), "success_low": rate.get("low"),
+                "success_high": rate.get("high"), "speed_m_s": speed.get("estimate"),
+                "speed_low_m_s": speed.get("low"), "speed_high_m_s": speed.get("high"),
+                "dfa_alpha": alpha.get("estimate"), "dfa_alpha_low": alpha.get("low"),
+                "dfa_alpha_high": alpha.get("high"),
+                **{k: c[k] for k in ("rmse_q_hip_rad", "rmse_q_knee_rad", "foot_rmse_m",
+                                     "path_deviation_m", "max_displacement_m")},
+                "spread": spread.get("estimate"), "spread_low": spread.get("low"),
+                "spread_high": spread.get("high"),
+            }
+            writer.writerow({k: ("" if v is None else v) for k, v in row.items()})
+    return buffer.getvalue()
+
+
+def _text(run: Any) -> str:
+    from experiments import paper_reference
+    from experiments.summary import (
+        CONDITION_COLUMNS,
+        by_sweep_point,
+        condition_cells,
+        format_interval,
+        format_paper_value,
+        last_line,
+        paper_comparison,
+    )
+
+    counts = ", ".join(f"{k} {v}" for k, v in run.counts.items())
+    out = [f"run {run.config.get('name', run.run_dir.name)}: {run.run_dir}", f"trials: {counts}"]
+    if run.reference is not None:
+        out.append(run.reference.describe())
+    rows_by_id = {r.trial_id: r for r in run.rows}
+    for point, groups in by_sweep_point(run.groups):
+        label = f" at {', '.join(f'{k} = {v}' for k, v in sorted(point.items()))}" if point else ""
+        out += ["", f"Per condition{label} (mean [95 % CI]; success k/n = % [Wilson 95 %]):"]
+        body = []
+        for g in groups:
+            for cid, c in sorted(g.conditions.items()):
+                cells = condition_cells(c)
+                body.append([g.babbling, f"{cid}: {run.condition_names.get(cid, '')}",
+                             *(cells[key] for key, _ in CONDITION_COLUMNS)])
+        out.append(_table(["babbling", "condition", *(h for _, h in CONDITION_COLUMNS)], body))
+        out.append("spread, mean [95 % CI] over legs and trials: "
+                   + "; ".join(f"{g.babbling}: {format_interval(g.spread)}" for g in groups))
+        by_kind = {g.babbling: g for g in groups}
+        ours = {k: paper_comparison(by_kind.get(k), rows_by_id) for k in ("naive", "natural")}
+        body = [
+            [ref.quantity, format_paper_value(ref.quantity, ref.naive), ours["naive"][i],
+             format_paper_value(ref.quantity, ref.natural), ours["natural"][i], ref.source]
+            for i, ref in enumerate(paper_reference.comparison_rows())
+        ]
+        out += ["", f"This run beside the paper{label}:",
+                _table(["quantity", "paper, naive", "this run, naive", "paper, natural",
+                        "this run, natural", "paper source"], body)]
+        tests = [[g.babbling, f"{a} -> {b}", f"{t.statistic:.3g}", f"{t.p_value:.3g}",
+                  f"{t.n_a}, {t.n_b}", _paper_p(g.babbling, (a, b))]
+                 for g in groups for (a, b), t in sorted(g.dfa_tests.items())]
+        if tests:
+            out += ["", "DFA alpha between conditions (Welch's t-test):",
+                    _table(["babbling", "conditions", "Welch t", "p", "n", "paper p"], tests)]
+    if run.failed:
+        out += ["", f"failed trials ({len(run.failed)}):"]
+        out += [f"  {trial_id}: {last_line(error)}" for trial_id, error in run.failed]
+    return "\n".join(out)
+
+
+def _paper_p(babbling: str, step: tuple[int, int]) -> str:
+    from experiments import paper_reference
+
+    p = paper_reference.DFA_P_VALUE_C2_C3.get(babbling) if step == (2, 3) else None
+    return "" if p is None else f"~{p}"
+
+
+def _table(headers: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    """Columns padded to their widest cell, two spaces apart, a rule under the headings."""
+    widths = [max(len(str(x)) for x in column) for column in zip(headers, *rows, strict=True)]
+    lines = [headers, ["-" * w for w in widths], *rows]
+    return "\n".join("  ".join(str(x).ljust(w) for x, w in zip(line, widths, strict=True)).rstrip()
+                     for line in lines)
