@@ -72,7 +72,7 @@ class LazyGroup(click.Group):
         return rv
 
 
-@click.group(cls=LazyGroup, epilog=EXIT_STATUS_HELP)
+@click.group("tendon-cosim", cls=LazyGroup, epilog=EXIT_STATUS_HELP)
 @click.version_option(package_name="tendon-cosim")
 def cli() -> None:
     """tendon-cosim: co-simulation of tendon-driven legged robots."""
