@@ -56,7 +56,7 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
-from cosim.errors import ConfigError
+from cosim.errors import ConfigError, ParameterFileError
 from cosim.toml_file import read_toml
 
 BabblingKind = Literal["naive", "natural"]
@@ -338,12 +338,24 @@ def validate_config(
     except ValidationError as exc:
         raise ConfigError(f"{origin}: {_describe(exc, raw)}") from None
     cfg._source = origin
-    if cfg.parameter_file is not None and not Path(cfg.parameter_file).is_file():
-        raise ConfigError(f"{origin}: key 'parameter_file': no such file {cfg.parameter_file}")
+    if cfg.parameter_file is not None:
+        _check_parameter_file(Path(cfg.parameter_file), origin)
     _check_dataclass_sections(cfg, origin)
     _check_sweep_points(cfg, raw, origin)
     _check_reference(cfg, origin)
     return cfg
+
+
+def _check_parameter_file(path: Path, origin: str) -> None:
+    """The plant's parameters must load from ``path`` (else every trial would fail on it)."""
+    if not path.is_file():
+        raise ConfigError(f"{origin}: key 'parameter_file': no such file {path}")
+    from models.biped_params import load_biped_parameters
+
+    try:
+        load_biped_parameters(path)
+    except ParameterFileError as exc:
+        raise ConfigError(f"{origin}: key 'parameter_file': {exc}") from None
 
 
 def parse_overrides(items: Sequence[str]) -> dict[str, Any]:

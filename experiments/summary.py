@@ -7,6 +7,10 @@ success rates with Wilson intervals, mean speeds / spreads / alphas with t inter
 tests of the DFA alpha change between conditions, as the paper compares them. Reference trials
 (the twin check's repeats on the other plant backend) are kept out of the groups: their verdict is
 the summary's ``reference``.
+
+The same numbers as text (``format_*``, :func:`condition_cells`, :func:`paper_comparison`: the
+cells of the report's tables and of ``tendon-cosim summary``) and as JSON-able data with stable,
+documented keys (:func:`summary_document`).
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from cosim.errors import ConfigError
+from cosim.errors import ConfigError, UnitError
 from experiments.config import load_config, parse_overrides
 
 CONFIGS = Path(__file__).parents[2] / "experiments" / "configs"
@@ -212,7 +212,7 @@ def test_every_plant_key_the_config_accepts_is_a_parameter_the_plant_takes():
     assert "hip_height" not in names  # set by each condition
     plant = BipedPlant("plant", **dict.fromkeys(names, 0.01))
     assert all(plant[name] == 0.01 for name in names)
-    with pytest.raises(Exception, match="backnd"):
+    with pytest.raises(UnitError, match="backnd"):
         BipedPlant("plant", backnd=1.0)
 
 
@@ -243,3 +243,15 @@ def test_condition_error_from_an_override_names_the_condition_by_id():
     with pytest.raises(ConfigError, match=r"key 'conditions\[id=2\]\.time_limit_s': Input should "
                        r"be greater than 0"):
         load_config(CONFIGS / "paper.toml", overrides={"conditions.1.time_limit_s": -1})
+
+
+def test_a_parameter_file_the_plant_cannot_use_is_refused_at_load(tmp_path):
+    from models import PAPER_BIPED
+
+    bad = tmp_path / "params.toml"
+    bad.write_text(Path(PAPER_BIPED).read_text().replace(
+        'thigh_length = { value = 0.20, unit = "m"', 'thigh_length = { value = 0.20, unit = "mm"'))
+    path = write(tmp_path, 'name = "x"\nparameter_file = "params.toml"\n')
+    with pytest.raises(ConfigError, match=r"cfg\.toml: key 'parameter_file': .*"
+                       r"geometry\.thigh_length"):
+        load_config(path)

@@ -2,12 +2,21 @@
 
 from __future__ import annotations
 
+import json
+
 import pytest
 
 from cosim.errors import ReportError
-from experiments.metrics.statistics import wilson_interval
+from experiments.metrics.statistics import Interval, wilson_interval
 from experiments.store import ResultStore
-from experiments.summary import summarise_run
+from experiments.summary import (
+    SUMMARY_FORMAT,
+    format_interval,
+    format_paper_value,
+    format_rate,
+    summarise_run,
+    summary_document,
+)
 
 
 @pytest.fixture(scope="module")
@@ -71,3 +80,29 @@ def test_empty_run_directory_is_refused_naming_it(tmp_path):
 def test_missing_run_directory_is_refused(tmp_path):
     with pytest.raises(ReportError, match="no such run directory"):
         summarise_run(tmp_path / "nope")
+
+
+def test_rates_and_intervals_are_formatted_as_the_report_shows_them():
+    assert format_rate(wilson_interval(3, 4)) == "3/4 = 75 % [30, 95]"
+    assert format_rate(Interval(float("nan"), float("nan"), float("nan"), 0.95, 0)) == "n/a"
+    assert format_interval(Interval(0.0123, 0.01, 0.015, 0.95, 4), 100.0) == "1.23 [1, 1.5] (n = 4)"
+    assert format_interval(Interval(0.5, float("nan"), float("nan"), 0.95, 1)) == "0.5 (n = 1)"
+    assert format_interval(None) == "n/a"
+    assert format_paper_value("Condition 2 success rate", 0.75) == "75 %"
+    assert format_paper_value("DFA alpha, Condition 2 -> 3, p", 0.03) == "~0.03"
+    assert format_paper_value("Condition 2 mean speed, cm/s", None) == "-"
+
+
+@pytest.mark.slow
+def test_summary_document_is_json_with_nulls_for_undefined_numbers(summary):
+    doc = summary_document(summary)
+    text = json.dumps(doc, allow_nan=False)  # raises on NaN or inf
+    assert json.loads(text) == doc
+    assert doc["format"] == SUMMARY_FORMAT and doc["counts"]["done"] == 4
+    for g_doc, group in zip(doc["groups"], summary.groups, strict=True):
+        for c_doc in g_doc["conditions"]:
+            cond = group.conditions[c_doc["id"]]
+            if not cond.speeds_m_s:
+                assert c_doc["speed_m_s"] is None
+            assert c_doc["foot_rmse_m"] == pytest.approx(sum(cond.foot_rmse_m)
+                                                         / len(cond.foot_rmse_m))
