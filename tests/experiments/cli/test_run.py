@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import signal
 import sqlite3
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -89,3 +93,24 @@ def test_failed_trials_exit_3_with_one_error_line_naming_the_summary(tmp_path):
     summary = CliRunner().invoke(cli, ["summary", str(tmp_path / "tiny")])
     assert summary.exit_code == ExitCode.BAD_INPUT
     assert "no finished trials" in summary.stderr and "StepError" in summary.stderr
+
+
+@pytest.mark.slow
+def test_sigterm_exits_130_with_one_line_saying_how_to_resume(tmp_path):
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "experiments.cli", "run", str(TINY), "--out", str(tmp_path),
+         "--workers", "1", "--no-report", "--no-progress"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not (tmp_path / "tiny" / "results.sqlite").is_file():
+            assert proc.poll() is None and time.monotonic() < deadline
+            time.sleep(0.1)
+        proc.send_signal(signal.SIGTERM)
+        _, stderr = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == ExitCode.INTERRUPTED, stderr
+    assert stderr.strip().splitlines()[-1] == (
+        "error: interrupted: finished trials are saved; run the same command to resume")

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import csv
-import html
 import io
 import json
 import shutil
@@ -51,7 +50,7 @@ def test_table_shows_every_condition_with_the_numbers_of_the_report(tiny_sweep_r
                       and all(c in ln for c in cells)
                       and _in_section(lines, ln, group.sweep)]
             for cell in cells:
-                assert html.escape(cell) in report_html, cell
+                assert cell in report_html, cell
         assert format_interval(group.spread) in result.output
 
 
@@ -62,7 +61,7 @@ def test_table_compares_the_run_with_the_paper_as_the_report_does(tiny_sweep_run
     assert result.output.count("This run beside the paper at plant.tendon_stiffness = ") == 2
     for group in run.groups:
         for cell in paper_comparison(group, rows):
-            assert cell in result.output and html.escape(cell) in report_html
+            assert cell in result.output and cell in report_html
     assert "Condition 2 success rate" in result.output and "75 %" in result.output
 
 
