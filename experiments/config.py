@@ -385,7 +385,8 @@ def _split_override(item: str) -> tuple[str, str, str]:
 
 
 def apply_override(raw: dict[str, Any], key: str, value: Any, origin: str) -> None:
-    """Set dotted ``key`` in the raw mapping; ``*`` applies to every element of a list."""
+    """Set dotted ``key`` in the raw mapping; ``*`` applies to every element of a list and
+    ``conditions[id=N]`` to the condition with id N."""
     parts = key.split(".")
     _set_path(raw, parts, value, key, origin)
 

@@ -59,6 +59,11 @@ class LazyGroup(click.Group):
         status (raised as :class:`~experiments.cli.errors.CliError` when not standalone)."""
         try:
             rv = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        except click.exceptions.NoArgsIsHelpError as exc:  # bare `tendon-cosim`: the help
+            if not standalone_mode:
+                raise
+            exc.show()
+            sys.exit(exc.exit_code)
         except BaseException as exc:
             error = as_cli_error(exc)
             if error is None:

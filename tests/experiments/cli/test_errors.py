@@ -113,3 +113,10 @@ def test_python_dash_m_runs_the_command_line(tmp_path):
                           capture_output=True, text=True, timeout=120, cwd=ROOT)
     assert proc.returncode == 2
     assert proc.stderr == f"error: {tmp_path / 'x'}: no such config file\n"
+
+
+def test_the_bare_command_prints_its_help_not_an_error():
+    result = invoke()
+    assert result.exit_code == ExitCode.BAD_INPUT
+    assert result.output.startswith("Usage: tendon-cosim") and "error:" not in result.output
+    assert "summary" in result.output and "Exit status:" in result.output
