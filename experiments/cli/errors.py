@@ -15,8 +15,8 @@ A failure a command can foresee ends the process with one line on stderr,
 
 :func:`as_cli_error` is the one place that turns an exception into this line and status; the
 command group of :mod:`experiments.cli` applies it to every command. Errors of the framework
-(:class:`~cosim.errors.CosimError`), file-system errors naming a path and click's usage errors are
-translated; anything else is a bug and keeps its traceback.
+(:class:`~cosim.errors.CosimError`), operating-system errors (a path, a connection) and click's
+usage errors are translated; anything else is a bug and keeps its traceback.
 """
 
 from __future__ import annotations
@@ -118,6 +118,8 @@ def as_cli_error(exc: BaseException) -> CliError | None:
     if isinstance(exc, OSError) and exc.filename is not None:
         return CliError(_os_message(exc), ExitCode.BAD_INPUT if exc.errno in _BAD_PATH_ERRNOS
                         else ExitCode.FAILURE)
+    if isinstance(exc, OSError):  # the system refused: a connection, a process, a device
+        return CliError(f"{type(exc).__name__}: {exc}", ExitCode.FAILURE)
     return None
 
 
