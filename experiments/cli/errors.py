@@ -63,7 +63,7 @@ Exit status:
   3    run: the batch finished but some trials failed
   4    run: the reference check failed
   130  interrupted (run resumes where it stopped)"""
-"""The exit statuses in one paragraph, for the epilog of ``--help``."""
+"""The exit statuses as a list, for the epilog of every ``--help``."""
 
 # Framework errors that mean "the input is wrong", not "the computation failed".
 _BAD_INPUT_ERRORS: tuple[type[CosimError], ...] = (
