@@ -17,6 +17,8 @@ from typing import Any
 
 import click
 
+from experiments.cli.errors import CliError, ExitCode
+from experiments.cli.paths import OutputPath
 from experiments.config import parse_overrides
 from fmus.registry import UNITS
 
@@ -25,7 +27,7 @@ from fmus.registry import UNITS
 @click.argument("unit", metavar="UNIT")
 @click.option("--fmi", "fmi", required=True, type=click.Choice(["2", "3"]),
               help="FMI version: 2 (FMI 2.0 Co-Simulation) or 3 (FMI 3.0).")
-@click.option("--out", "out", required=True, type=click.Path(path_type=Path),
+@click.option("--out", "out", required=True, type=OutputPath("file"),
               help="FMU file to write (.fmu).")
 @click.option("--weights", "weights", multiple=True, metavar="FILE|LEG=FILE",
               help="Inverse-map weights (InverseMap.save): one FILE for inverse-map, "
@@ -41,26 +43,21 @@ def export_fmu(unit: str, fmi: str, out: Path, weights: tuple[str, ...], params:
                trajectory: Path | None, arg_items: tuple[str, ...], native: bool) -> None:
     """Export UNIT (plant, tendon-motor, babbling-naive, babbling-natural, inverse-map,
     tracking) as an FMU."""
-    from cosim.errors import CosimError
-
     if unit not in UNITS:
         raise click.BadParameter(f"unknown unit '{unit}', expected one of: {', '.join(UNITS)}",
                                  param_hint="UNIT")
-    try:
-        parsed = _parse_weights(unit, weights)
-        if native:
-            if arg_items:
-                raise click.BadParameter("--native takes no --arg", param_hint="--native")
-            path = _export_native(unit, int(fmi), out, parsed, params, trajectory)
-        else:
-            from fmus.python_export import export_python_fmu
+    parsed = _parse_weights(unit, weights)
+    if native:
+        if arg_items:
+            raise click.BadParameter("--native takes no --arg", param_hint="--native")
+        path = _export_native(unit, int(fmi), out, parsed, params, trajectory)
+    else:
+        from fmus.python_export import export_python_fmu
 
-            args = parse_overrides(arg_items, option="--arg")
-            shorthands = {"parameter_file": params, "weights": parsed, "trajectory": trajectory}
-            args.update({k: v for k, v in shorthands.items() if v is not None})
-            path = export_python_fmu(unit, int(fmi), out, args=args)
-    except CosimError as exc:
-        raise click.ClickException(str(exc)) from exc
+        args = parse_overrides(arg_items, option="--arg")
+        shorthands = {"parameter_file": params, "weights": parsed, "trajectory": trajectory}
+        args.update({k: v for k, v in shorthands.items() if v is not None})
+        path = export_python_fmu(unit, int(fmi), out, args=args)
     click.echo(f"wrote {path}")
 
 
@@ -94,6 +91,6 @@ def _export_native(unit: str, fmi: int, out: Path, weights: Any, params: Path | 
     except ModuleNotFoundError as exc:
         if exc.name not in ("fmus.native", "fmus"):
             raise
-        raise click.ClickException(
-            "native export is not available: module fmus.native is not installed") from None
+        raise CliError("native export is not available: module fmus.native is not installed",
+                       ExitCode.FAILURE) from None
     return Path(native.export_native(unit, fmi, out, weights))
