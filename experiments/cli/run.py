@@ -66,14 +66,14 @@ def run(
     no_progress: bool,
 ) -> None:
     """Run the trials of CONFIG (skipping finished ones) and write the report."""
-    from experiments.runner import run_batch
-
     cfg = load_config(config, overrides=parse_overrides(overrides))
     run_dir = (out if out is not None else Path(cfg.output_dir)) / cfg.name
     problem = unwritable(run_dir, "dir")
     if problem is not None:
         raise CliError(f"{run_dir} (output_dir of {config}): {problem}; give a writable --out",
                        ExitCode.BAD_INPUT)
+    from experiments.runner import run_batch
+
     click.echo(f"results: {run_dir.resolve()} (database results.sqlite, series trials/*.npz)")
     signal.signal(signal.SIGTERM, _interrupt)
     try:
