@@ -47,6 +47,14 @@ class StepError(UnitError):
     """A unit failed to complete a step (diverged, non-finite result, solver failure)."""
 
 
+class TerminationRequested(StepError):
+    """A unit asked to end the run (FMI's terminateSimulation) at ``time`` (s).
+
+    Not a failure of the values computed so far: everything up to the last communication point
+    is valid, and a caller may keep it. The unit may still be terminated and its outputs read.
+    """
+
+
 class InputError(UnitError):
     """A value set on a unit input or parameter was refused (NaN, wrong type, out of range)."""
 

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.fmu_builders import build_c_fmi2_me, build_casadi_me, build_pythonfmu
+from tests.fmu_builders import build_c_fmu, build_casadi_me, build_pythonfmu
 
 _EXIT_STATUS: list[int] = []
 
@@ -120,7 +120,21 @@ def faulty_fmu3(fmu_dir: Path) -> Path:
 def switch_me_fmu2(fmu_dir: Path) -> Path:
     """Hand-written C FMI 2.0 ME: der(x) = 1 (then -1 after the time event at 0.5 s), x(0) = 0;
     state events at x = 0.3 count ``crossings``; canGetAndSetFMUstate; clashing value refs."""
-    return build_c_fmi2_me(fmu_dir / "c", "Switch")
+    return build_c_fmu(fmu_dir / "c", "Switch")
+
+
+@pytest.fixture(scope="session")
+def stop_fmu2(fmu_dir: Path) -> Path:
+    """Hand-written C FMI 2.0 CS: y = time; ends the run (fmi2Discard, fmi2Terminated) at the
+    step that would pass t_stop = 0.35 s."""
+    return build_c_fmu(fmu_dir / "c", "Stop2")
+
+
+@pytest.fixture(scope="session")
+def arrays_fmu3(fmu_dir: Path) -> Path:
+    """Hand-written C FMI 3.0 CS + ME: der(x[i]) = -k[i] x[i] + u[i] over arrays of 3, k = 1, 2,
+    4, x(0) = 1; ``interface`` 1 (CS) / 2 (ME); a Binary and a Clock; CS ends the run at t_stop."""
+    return build_c_fmu(fmu_dir / "c", "Arrays3")
 
 
 @pytest.fixture(scope="session")

@@ -9,8 +9,9 @@ Every function writes one FMU into ``folder`` and returns its path:
 - CasADi ``DaeBuilder`` -> ``export_fmu`` / ``compile_fmu`` / ``pack_fmu`` (FMI 3.0 Model
   Exchange, compiled C): a mass-spring-damper with a force input and a bouncing ball (state
   event through ``when``/``reinit``);
-- hand-written C in ``tests/fmu_sources`` compiled with ``cc`` (FMI 2.0 Model Exchange, which
-  neither pythonfmu nor CasADi produce): a state with a time event and a state event.
+- hand-written C in ``tests/fmu_sources`` compiled with ``cc``, for what neither pythonfmu nor
+  CasADi produce: FMI 2.0 Model Exchange with a time and a state event, an FMI 2.0 CS FMU that
+  ends the run itself, and an FMI 3.0 CS + ME FMU with array, Binary and Clock variables.
 
 The Python models are closed-form friendly so tests can compare them with hand numbers; the
 mass-spring-damper exact solution for F = 0 is a damped cosine.
@@ -290,33 +291,40 @@ def build_casadi_me(folder: Path | str, model: str) -> Path:
     return folder / Path(path).name
 
 
-# -- hand-written C: FMI 2.0 Model Exchange -----------------------------------------------------
+# -- hand-written C: FMI 2.0 and 3.0 ------------------------------------------------------------
 
 C_SOURCES = Path(__file__).parent / "fmu_sources"
-C_MODELS: tuple[str, ...] = ("Switch",)
+# model -> FMI major version of tests/fmu_sources/<model>.c and <model>.xml
+C_MODELS: dict[str, int] = {"Switch": 2, "Stop2": 2, "Arrays3": 3}
 
 
-def build_c_fmi2_me(folder: Path | str, model: str = "Switch") -> Path:
-    """Compile ``tests/fmu_sources/<model>.c`` with the system C compiler into an FMI 2.0 ME FMU.
+def build_c_fmu(folder: Path | str, model: str) -> Path:
+    """Compile ``tests/fmu_sources/<model>.c`` with the system C compiler into an FMU.
 
-    Switch: der(x) = rate (switched ? -1 : 1) + u, x(0) = 0, rate = 1; a time event at
-    t_switch = 0.5 s sets ``switched``; a state event at x = level (0.3) counts ``crossings``.
+    Switch (FMI 2.0 ME): der(x) = rate (switched ? -1 : 1) + u, x(0) = 0, rate = 1; a time event
+    at t_switch = 0.5 s sets ``switched``; a state event at x = level (0.3) counts ``crossings``.
+    Stop2 (FMI 2.0 CS): y = time; fmi2DoStep returns fmi2Discard with fmi2Terminated once the
+    step would pass t_stop (0.35 s), last successful time = the step's start.
+    Arrays3 (FMI 3.0 CS and ME): der(x[i]) = -k[i] x[i] + u[i] over arrays of 3 (k = 1, 2, 4;
+    x(0) = 1); Int32 ``interface`` 1 (CS) or 2 (ME); a Binary ``blob`` and a Clock ``tick``; in
+    CS the FMU ends the run at t_stop (default 1e30 s) with terminateSimulation and earlyReturn.
     """
     import fmpy
 
     if model not in C_MODELS:
-        raise ValueError(f"unknown C test model '{model}', expected one of {C_MODELS}")
+        raise ValueError(f"unknown C test model '{model}', expected one of {tuple(C_MODELS)}")
     folder = Path(folder)
+    platform = fmpy.platform if C_MODELS[model] == 2 else fmpy.platform_tuple
     build = folder / f"{model}_build"
-    (build / "binaries" / fmpy.platform).mkdir(parents=True, exist_ok=True)
-    library = build / "binaries" / fmpy.platform / f"{model}{fmpy.sharedLibraryExtension}"
+    (build / "binaries" / platform).mkdir(parents=True, exist_ok=True)
+    library = build / "binaries" / platform / f"{model}{fmpy.sharedLibraryExtension}"
     headers = os.path.join(os.path.dirname(fmpy.__file__), "c-code")
     subprocess.run(["cc", "-shared", "-fPIC", "-O2", "-I", headers, "-o", str(library),
-                    str(C_SOURCES / f"{model}.c")], check=True, capture_output=True)
+                    str(C_SOURCES / f"{model}.c"), "-lm"], check=True, capture_output=True)
     fmu = folder / f"{model}.fmu"
     with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as zf:
         zf.write(C_SOURCES / f"{model}.xml", "modelDescription.xml")
-        zf.write(library, f"binaries/{fmpy.platform}/{library.name}")
+        zf.write(library, f"binaries/{platform}/{library.name}")
         zf.write(C_SOURCES / f"{model}.c", f"sources/{model}.c")
     return fmu
 
@@ -381,5 +389,5 @@ def build_all(folder: Path | str) -> dict[str, Path]:
     for model in CASADI_MODELS:
         out[model] = build_casadi_me(folder / "casadi", model)
     for model in C_MODELS:
-        out[model] = build_c_fmi2_me(folder / "c", model)
+        out[model] = build_c_fmu(folder / "c", model)
     return out

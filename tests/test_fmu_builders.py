@@ -13,7 +13,7 @@ from fmpy.fmi3 import FMU3Slave
     ("gain_fmu2", "2.0"), ("gain_fmu3", "3.0"), ("msd_fmu2", "2.0"), ("msd_fmu3", "3.0"),
     ("counter_fmu2", "2.0"), ("counter_fmu3", "3.0"), ("msd_me_fmu", "3.0"),
     ("ball_me_fmu", "3.0"), ("switch_me_fmu2", "2.0"), ("faulty_fmu2", "2.0"),
-    ("greeter_fmu3", "3.0"),
+    ("greeter_fmu3", "3.0"), ("stop_fmu2", "2.0"), ("arrays_fmu3", "3.0"),
 ])
 def test_each_builder_makes_an_fmu_fmpy_reads(fixture: str, version: str,
                                               request: pytest.FixtureRequest) -> None:

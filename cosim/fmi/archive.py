@@ -296,6 +296,9 @@ def _fmi_version_attribute(xml: Path) -> str | None:
 def choose_kind(archive: Path, md: Any, kind: Kind | None) -> Kind:
     """The interface to use: the one asked for, else Co-Simulation when present, else ME."""
     available = [k for k, iface in (("CS", md.coSimulation), ("ME", md.modelExchange)) if iface]
+    if not available and getattr(md, "scheduledExecution", None) is not None:
+        raise FMUError(f"{archive}: offers only the ScheduledExecution interface, which this "
+                       "importer does not run (it runs CoSimulation and ModelExchange)")
     if kind is None:
         if not available:
             raise FMUError(f"{archive}: declares neither CoSimulation nor ModelExchange")

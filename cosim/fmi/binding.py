@@ -3,7 +3,10 @@
 fmpy loads the library and provides the rarely-called functions; the per-step calls (get/set
 by value reference, doStep, the ME state functions) go straight to fmpy's ctypes function
 pointers with arrays built once per value-reference list, so a step costs no Python-side
-allocation beyond the returned list. A failing call raises :class:`FMICallFailed` with the
+allocation beyond the returned list. FMI 3 arrays are read and written whole (FMI passes every
+element of an array variable); a unit variable is one element, picked by its offset, and setting
+some elements of an array only writes the array back with the others as the FMU holds them.
+A failing call raises :class:`FMICallFailed` with the
 function name, the status and the FMU's last log messages; the unit turns it into a
 ``UnitError`` that names unit, variable and time.
 """
@@ -28,6 +31,8 @@ from fmpy.fmi2 import (
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
     fmi2EventInfo,
+    fmi2LastSuccessfulTime,
+    fmi2Terminated,
 )
 from fmpy.fmi3 import FMU3Model, FMU3Slave, fmi3Boolean, fmi3Float64
 
@@ -45,6 +50,15 @@ class FMICallFailed(Exception):
         if log:
             text += " (FMU log: " + " | ".join(log) + ")"
         super().__init__(text)
+
+
+class FMUTerminated(Exception):
+    """The FMU asked to end the run at ``time`` (s) (internal; the unit re-raises it typed)."""
+
+    def __init__(self, function: str, time: float, how: str) -> None:
+        self.function = function
+        self.time = time
+        super().__init__(f"{function}: {how}")
 
 
 class _LogSink:
@@ -70,10 +84,13 @@ class FMIBinding:
     def __init__(self, folder: Path, binary: Path, model_identifier: str, token: str,
                  kind: str, instance_name: str, fmi_type: dict[int, str],
                  fmi_vr: dict[int, int], n_states: int, n_indicators: int,
+                 fmi_index: dict[int, int] | None = None, fmi_size: dict[int, int] | None = None,
                  echo_log: bool = False) -> None:
         self.kind = kind
         self.fmi_type = fmi_type
         self.fmi_vr = fmi_vr
+        self.fmi_index = fmi_index or {}
+        self.fmi_size = fmi_size or {}
         self.n_states = n_states
         self.n_indicators = n_indicators
         self.log = _LogSink(echo=echo_log)
@@ -147,15 +164,46 @@ class FMIBinding:
             groups.setdefault(self.fmi_type[vr], []).append(pos)
         if len(groups) == 1:
             (ftype,) = groups
-            return make(ftype, [self.fmi_vr[vr] for vr in vrs])
-        parts = [(positions, make(ftype, [self.fmi_vr[vrs[p]] for p in positions]))
+            return self._typed_plan(ftype, vrs, is_get)
+        parts = [(positions, self._typed_plan(ftype, tuple(vrs[p] for p in positions), is_get))
                  for ftype, positions in groups.items()]
         return _scatter_plan(parts, len(vrs), is_get)
 
-    def _get_plan(self, ftype: str, fmi_vrs: list[int]) -> Callable[[], list[Any]]:
+    def _typed_plan(self, ftype: str, vrs: tuple[int, ...], is_get: bool) -> Callable[..., Any]:
+        """A plan for unit references of one FMI type; elements of arrays go through the arrays."""
+        fmi_vrs = [self.fmi_vr[vr] for vr in vrs]
+        if all(self.fmi_size.get(r, 1) == 1 for r in fmi_vrs):
+            return (self._get_plan if is_get else self._set_plan)(ftype, fmi_vrs, len(fmi_vrs))
+        arrays = list(dict.fromkeys(fmi_vrs))  # each array once, in first-use order
+        offsets, total = {}, 0
+        for r in arrays:
+            offsets[r] = total
+            total += self.fmi_size.get(r, 1)
+        picks = [offsets[r] + self.fmi_index.get(vr, 0) for r, vr in zip(fmi_vrs, vrs, strict=True)]
+        get_all = self._get_plan(ftype, arrays, total)
+        if is_get:
+            def get() -> list[Any]:
+                flat = get_all()
+                return [flat[i] for i in picks]
+            return get
+        set_all = self._set_plan(ftype, arrays, total)
+        complete = sorted(picks) == list(range(total))
+
+        def put(values: Sequence[Any]) -> None:
+            flat = [None] * total if complete else get_all()
+            for i, v in zip(picks, values, strict=True):
+                flat[i] = v
+            set_all(flat)
+        return put
+
+    def _get_plan(self, ftype: str, fmi_vrs: list[int],
+                  n_values: int) -> Callable[[], list[Any]]:
+        """Reads ``n_values`` values (every element of every reference in ``fmi_vrs``)."""
         raise NotImplementedError
 
-    def _set_plan(self, ftype: str, fmi_vrs: list[int]) -> Callable[[Sequence[Any]], None]:
+    def _set_plan(self, ftype: str, fmi_vrs: list[int],
+                  n_values: int) -> Callable[[Sequence[Any]], None]:
+        """Writes ``n_values`` values (every element of every reference in ``fmi_vrs``)."""
         raise NotImplementedError
 
     # -- co-simulation --------------------------------------------------------------------------
@@ -276,8 +324,24 @@ class FMI2Binding(FMIBinding):
 
     def do_step(self, t: float, h: float) -> None:
         status = self._do_step_fn(self.component, t, h, 1)
+        if status == 2 and self._terminated():
+            raise FMUTerminated("fmi2DoStep", self._last_successful_time(t),
+                                "fmi2Discard with fmi2Terminated")
         if status > 1:
             self.check("fmi2DoStep", status)
+
+    def _terminated(self) -> bool:
+        """fmi2GetBooleanStatus(fmi2Terminated), False when the FMU does not answer it."""
+        value = ctypes.c_int(0)
+        status = self._fn["fmi2GetBooleanStatus"](self.component, fmi2Terminated,
+                                                  ctypes.byref(value))
+        return status == 0 and bool(value.value)
+
+    def _last_successful_time(self, fallback: float) -> float:
+        value = ctypes.c_double(fallback)
+        status = self._fn["fmi2GetRealStatus"](self.component, fmi2LastSuccessfulTime,
+                                               ctypes.byref(value))
+        return value.value if status == 0 else fallback
 
     def update_discrete_states(self) -> tuple[bool, bool, float | None]:
         info = self._event_info
@@ -289,7 +353,8 @@ class FMI2Binding(FMIBinding):
     def completed_integrator_step(self) -> tuple[bool, bool]:
         return self.call("completedIntegratorStep", 1)
 
-    def _get_plan(self, ftype: str, fmi_vrs: list[int]) -> Callable[[], list[Any]]:
+    def _get_plan(self, ftype: str, fmi_vrs: list[int],
+                  n_values: int) -> Callable[[], list[Any]]:
         fname = f"fmi2Get{self._NAME[ftype]}"
         fn, comp, n = self._fn[fname], self.component, len(fmi_vrs)
         vr_arr = (ctypes.c_uint * n)(*fmi_vrs)
@@ -311,7 +376,8 @@ class FMI2Binding(FMIBinding):
                 return out[:]
         return get
 
-    def _set_plan(self, ftype: str, fmi_vrs: list[int]) -> Callable[[Sequence[Any]], None]:
+    def _set_plan(self, ftype: str, fmi_vrs: list[int],
+                  n_values: int) -> Callable[[Sequence[Any]], None]:
         fname = f"fmi2Set{self._NAME[ftype]}"
         fn, comp, n = self._fn[fname], self.component, len(fmi_vrs)
         vr_arr = (ctypes.c_uint * n)(*fmi_vrs)
@@ -363,7 +429,9 @@ class FMI3Binding(FMIBinding):
         if status > 1:
             self.check("fmi3DoStep", status)
         if self._flags[1].value:
-            raise FMICallFailed("fmi3DoStep", 3, ["the FMU requested to terminate"])
+            early = bool(self._flags[2].value)
+            raise FMUTerminated("fmi3DoStep", self._time_out.value if early else t + h,
+                                "terminateSimulation" + (" with earlyReturn" if early else ""))
         if self._flags[2].value:
             raise FMICallFailed("fmi3DoStep", 2, [
                 f"the FMU returned early at t={self._time_out.value}"])
@@ -377,38 +445,40 @@ class FMI3Binding(FMIBinding):
             return fmi3.fmi3Int64, "Int64"
         return getattr(fmi3, f"fmi3{ftype}"), ftype
 
-    def _get_plan(self, ftype: str, fmi_vrs: list[int]) -> Callable[[], list[Any]]:
+    def _get_plan(self, ftype: str, fmi_vrs: list[int],
+                  n_values: int) -> Callable[[], list[Any]]:
         ctype, name = self._ctype(ftype)
         fname = f"fmi3Get{name}"
-        fn, comp, n = self._fn[fname], self.component, len(fmi_vrs)
+        fn, comp, n, nv = self._fn[fname], self.component, len(fmi_vrs), n_values
         vr_arr = (ctypes.c_uint * n)(*fmi_vrs)
-        out = (ctype * n)()
+        out = (ctype * nv)()
         check = self.check
         if ftype == "String":
             def get() -> list[Any]:
-                check(fname, fn(comp, vr_arr, n, out, n))
+                check(fname, fn(comp, vr_arr, n, out, nv))
                 return [(v or b"").decode("utf-8") for v in out]
         else:
             def get() -> list[Any]:
-                status = fn(comp, vr_arr, n, out, n)
+                status = fn(comp, vr_arr, n, out, nv)
                 if status > 1:
                     check(fname, status)
                 return out[:]
         return get
 
-    def _set_plan(self, ftype: str, fmi_vrs: list[int]) -> Callable[[Sequence[Any]], None]:
+    def _set_plan(self, ftype: str, fmi_vrs: list[int],
+                  n_values: int) -> Callable[[Sequence[Any]], None]:
         ctype, name = self._ctype(ftype)
         fname = f"fmi3Set{name}"
-        fn, comp, n = self._fn[fname], self.component, len(fmi_vrs)
+        fn, comp, n, nv = self._fn[fname], self.component, len(fmi_vrs), n_values
         vr_arr = (ctypes.c_uint * n)(*fmi_vrs)
-        arr_t = ctype * n
+        arr_t = ctype * nv
         check = self.check
         if ftype == "String":
             def put(values: Sequence[Any]) -> None:
-                check(fname, fn(comp, vr_arr, n, arr_t(*(s.encode("utf-8") for s in values)), n))
+                check(fname, fn(comp, vr_arr, n, arr_t(*(s.encode("utf-8") for s in values)), nv))
         else:
             def put(values: Sequence[Any]) -> None:
-                status = fn(comp, vr_arr, n, arr_t(*values), n)
+                status = fn(comp, vr_arr, n, arr_t(*values), nv)
                 if status > 1:
                     check(fname, status)
         return put

@@ -1,17 +1,23 @@
 """An FMU's modelDescription.xml as unit-contract records: a thin layer over fmpy's reader.
 
 FMI 2.0 and 3.0 variables become :class:`cosim.variables.Variable` records; FMI 3 numeric types
-map onto the contract's four (Float32/64 -> Real, Int*/UInt*/Enumeration -> Integer). Variables
-the contract cannot carry (arrays, Binary, Clock, the independent time variable) are listed in
-``skipped`` instead. Output direct feedthrough comes from ModelStructure: the output's declared
-dependencies restricted to inputs; an undeclared list becomes ``None`` ("every input").
+map onto the contract's four (Float32/64 -> Real, Int*/UInt*/Enumeration -> Integer). An FMI 3
+array (``<Dimension>``) becomes one scalar variable per element, named with 1-based indices in
+row-major order (``x[1]``, ``A[2,1]``), sized from its ``start`` or its structural parameter's
+start value. Variables the contract cannot carry (Binary, Clock, the independent time variable)
+are listed in ``skipped`` instead. Output direct feedthrough comes from ModelStructure: the
+output's declared dependencies restricted to inputs (every element of an array input); an
+undeclared list becomes ``None`` ("every input").
 
-FMI value references are unique only per type in FMI 2.0 and aliases share one, so when they
-clash the unit numbers its variables by position and keeps the FMI reference in ``fmi_vr``.
+FMI value references are unique only per type in FMI 2.0 and aliases share one, and the elements
+of an array share one, so then the unit numbers its variables by position and keeps the FMI
+reference in ``fmi_vr`` and the element's place in the array in ``fmi_index``.
 """
 
 from __future__ import annotations
 
+import itertools
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -53,6 +59,8 @@ class FMUDescription:
     variables: tuple[Variable, ...]
     fmi_vr: dict[int, int]  # unit value reference -> FMI value reference
     fmi_type: dict[int, str]  # unit value reference -> FMI type name ("Float64", "Real", ...)
+    fmi_index: dict[int, int]  # unit value reference -> element offset in its FMI array (0)
+    fmi_size: dict[int, int]  # FMI value reference -> element count (1 for a scalar)
     co_simulation: Capabilities | None
     model_exchange: Capabilities | None
     number_of_states: int
@@ -111,22 +119,27 @@ def describe(md: Any, xml: Any = None) -> FMUDescription:
     for mv in md.modelVariables:
         reason = _unsupported(mv)
         (skipped if reason else kept).append((mv, reason) if reason else mv)
-    fmi_refs = [(CONTRACT_TYPE[mv.type], mv.valueReference) for mv in kept]
-    unique = len({r for _, r in fmi_refs}) == len(fmi_refs)
-    unit_vr = {id(mv): (mv.valueReference if unique else i) for i, mv in enumerate(kept)}
-    depends = _output_dependencies(md)
+    elements = [(mv, i) for mv in kept for i in range(_size(mv))]
+    fmi_refs = [mv.valueReference for mv, _ in elements]
+    unique = len(set(fmi_refs)) == len(fmi_refs)  # unit references are unique across types
+    unit_vr = [mv.valueReference if unique else n for n, (mv, _) in enumerate(elements)]
+    names = {id(mv): _element_names(mv) for mv in kept}
+    depends = _output_dependencies(md, names)
     raw = _raw_interfaces(xml)
-    variables = tuple(_variable(mv, unit_vr[id(mv)], depends) for mv in kept)
+    variables = tuple(_variable(mv, i, vr, names[id(mv)][i], depends)
+                      for (mv, i), vr in zip(elements, unit_vr, strict=True))
     return FMUDescription(
         fmi_version=md.fmiVersion,
         model_name=md.modelName,
         instantiation_token=md.guid,
         variables=variables,
-        fmi_vr={unit_vr[id(mv)]: mv.valueReference for mv in kept},
-        fmi_type={unit_vr[id(mv)]: mv.type for mv in kept},
+        fmi_vr={vr: mv.valueReference for (mv, _), vr in zip(elements, unit_vr, strict=True)},
+        fmi_type={vr: mv.type for (mv, _), vr in zip(elements, unit_vr, strict=True)},
+        fmi_index={vr: i for (_, i), vr in zip(elements, unit_vr, strict=True)},
+        fmi_size={mv.valueReference: _size(mv) for mv in kept},
         co_simulation=_capabilities("CS", md.coSimulation, raw.get("CoSimulation", {})),
         model_exchange=_capabilities("ME", md.modelExchange, raw.get("ModelExchange", {})),
-        number_of_states=len(md.derivatives),
+        number_of_states=sum(_size(d.variable) for d in md.derivatives),
         number_of_event_indicators=md.numberOfEventIndicators,
         naming_convention=md.variableNamingConvention,
         default_experiment=_default_experiment(md),
@@ -135,29 +148,51 @@ def describe(md: Any, xml: Any = None) -> FMUDescription:
     )
 
 
+def _size(mv: Any) -> int:
+    """Number of elements of ``mv``: 1 for a scalar, the product of its shape for an array."""
+    return math.prod(getattr(mv, "shape", ()) or ())
+
+
+def _element_names(mv: Any) -> list[str]:
+    """``[name]`` for a scalar; ``name[i,j,...]`` (1-based, row-major) for each array element."""
+    shape = getattr(mv, "shape", ()) or ()
+    if not shape:
+        return [mv.name]
+    return [f"{mv.name}[{','.join(str(i + 1) for i in index)}]"
+            for index in itertools.product(*(range(n) for n in shape))]
+
+
 def _unsupported(mv: Any) -> str:
     """Why the contract cannot carry ``mv``, or '' when it can."""
     if mv.causality == "independent":
         return "independent variable"
     if mv.type not in CONTRACT_TYPE:
         return f"type {mv.type}"
-    if mv.dimensions or mv.dimensionValueReferences:
-        return "array"
+    if (mv.dimensions or mv.dimensionValueReferences) and not _size(mv):
+        return "array of size 0"
     return ""
 
 
-def _variable(mv: Any, vr: int, depends: dict[int, tuple[str, ...] | None]) -> Variable:
+def _variable(mv: Any, index: int, vr: int, name: str,
+              depends: dict[int, tuple[str, ...] | None]) -> Variable:
     vtype = CONTRACT_TYPE[mv.type]
     causality = _CAUSALITY.get(mv.causality, mv.causality) or "local"
     variability = mv.variability or ("continuous" if vtype == "Real" else "discrete")
     unit = mv.unit or getattr(mv.declaredType, "unit", None) or ""
+    start = mv.start
+    if isinstance(start, str) and _size(mv) > 1:
+        items = start.split()
+        if len(items) != _size(mv):
+            raise FMUError(f"array '{mv.name}' has {_size(mv)} elements but {len(items)} start "
+                           "values")
+        start = items[index]
     return Variable(
-        name=mv.name,
+        name=name,
         value_reference=vr,
         causality=causality,
         variability=variability,
         type=vtype,
-        start=_start(mv.start, vtype),
+        start=_start(start, vtype),
         unit=unit,
         description=mv.description or "",
         depends_on=depends.get(id(mv), None) if causality == "output" else (),
@@ -178,15 +213,17 @@ def _start(text: Any, vtype: str) -> Any:
     return text
 
 
-def _output_dependencies(md: Any) -> dict[int, tuple[str, ...] | None]:
-    """id(output variable) -> the inputs it depends on directly; ``None`` when undeclared."""
+def _output_dependencies(md: Any, names: dict[int, list[str]]) -> dict[int, tuple[str, ...] | None]:
+    """id(output variable) -> the inputs (their elements) it depends on directly; ``None`` when
+    undeclared."""
     out: dict[int, tuple[str, ...] | None] = {}
     for unknown in md.outputs:
         if unknown.dependencies is None:
             out[id(unknown.variable)] = None
         else:
             out[id(unknown.variable)] = tuple(
-                d.name for d in unknown.dependencies if d.causality == "input")
+                name for d in unknown.dependencies if d.causality == "input"
+                for name in names.get(id(d), [d.name]))
     return out
 
 

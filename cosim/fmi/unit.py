@@ -12,6 +12,7 @@ the instance without extracting again.
 from __future__ import annotations
 
 import math
+import warnings
 import weakref
 from collections.abc import Sequence
 from pathlib import Path
@@ -19,15 +20,28 @@ from typing import Any
 
 import numpy as np
 
-from cosim.errors import CapabilityError, FMUError, InputError, StepError, UnitError
+from cosim.errors import (
+    CapabilityError,
+    FMUError,
+    InputError,
+    StepError,
+    TerminationRequested,
+    UnitError,
+)
 from cosim.fmi.archive import ExtractionLimits, FMUArchive, Kind
-from cosim.fmi.binding import FMIBinding, FMICallFailed, make_binding
+from cosim.fmi.binding import FMIBinding, FMICallFailed, FMUTerminated, make_binding
 from cosim.fmi.me_integration import IntegratorOptions, MEState, advance, crossed, handle_event
 from cosim.fmi.model_description import FMUDescription, describe
 from cosim.unit import Phase, Unit
 from cosim.variables import Variable
 
 _SETTABLE_ALWAYS = ("input",)
+
+
+class UnsupportedVariableWarning(UserWarning):
+    """An FMU declares variables the unit contract cannot carry (FMI 3 Binary, Clock): the unit
+    runs without them, so they are neither recorded nor connectable."""
+
 _ONCE_PER_PROCESS: dict[str, str] = {}  # instantiation token:kind -> unit holding the instance
 
 
@@ -76,6 +90,12 @@ class FMUUnit(Unit):
             archive.model_description, archive.folder / "modelDescription.xml")
         self.kind: Kind = archive.kind
         super().__init__(name or self.description.model_name)
+        unsupported = [t for t in self.description.skipped if "independent variable" not in t]
+        if unsupported:
+            warnings.warn(UnsupportedVariableWarning(
+                f"unit '{self.name}': FMU variables {', '.join(unsupported)} are not recorded "
+                "and cannot be connected (the unit contract carries Real, Integer, Boolean and "
+                "String)"), stacklevel=4)
         caps = self.description.capabilities(self.kind)
         self.can_get_set_state = caps.can_get_set_state
         self.can_handle_variable_step = caps.can_handle_variable_step
@@ -96,7 +116,8 @@ class FMUUnit(Unit):
             self.description.fmi_version, folder=archive.folder, binary=archive.binary,
             model_identifier=caps.model_identifier, token=self.description.instantiation_token,
             kind=self.kind, instance_name=self.name, fmi_type=self.description.fmi_type,
-            fmi_vr=self.description.fmi_vr, n_states=self.description.number_of_states,
+            fmi_vr=self.description.fmi_vr, fmi_index=self.description.fmi_index,
+            fmi_size=self.description.fmi_size, n_states=self.description.number_of_states,
             n_indicators=self.description.number_of_event_indicators, echo_log=echo_log),
             "instantiate")
         self._apply_start_values()
@@ -136,6 +157,9 @@ class FMUUnit(Unit):
         if self.kind == "CS":
             try:
                 self._b.do_step(current_time, step_size)
+            except FMUTerminated as exc:
+                raise TerminationRequested(f"the FMU asked to terminate ({exc})", unit=self.name,
+                                           time=exc.time) from None
             except FMICallFailed as exc:
                 raise StepError(str(exc), unit=self.name, time=current_time) from None
             return
@@ -363,8 +387,9 @@ class FMUUnit(Unit):
         for _ in range(10_000):
             needs, terminate, next_time = b.update_discrete_states()
             if terminate:
-                raise StepError("the FMU requested to terminate the simulation",
-                                unit=self.name, time=self.time)
+                raise TerminationRequested(
+                    "the FMU asked to terminate (updateDiscreteStates: terminateSimulation)",
+                    unit=self.name, time=self.time)
             if not needs:
                 b.call("enterContinuousTimeMode")
                 return next_time
@@ -429,8 +454,9 @@ class _MEAdapter:
             return False
         enter_event, terminate = self.b.completed_integrator_step()
         if terminate:
-            raise StepError("the FMU requested to terminate the simulation",
-                            unit=self.unit.name, time=t)
+            raise TerminationRequested(
+                "the FMU asked to terminate (completedIntegratorStep: terminateSimulation)",
+                unit=self.unit.name, time=t)
         return bool(enter_event)
 
     def handle_event(self, t: float) -> tuple[np.ndarray, np.ndarray, float | None]:

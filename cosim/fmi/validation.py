@@ -9,6 +9,7 @@ through initialization).
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -16,7 +17,7 @@ from typing import Any
 from cosim.errors import CosimError, FMUError
 from cosim.fmi.archive import FMUArchive, Kind
 from cosim.fmi.model_description import describe
-from cosim.fmi.unit import FMUUnit
+from cosim.fmi.unit import FMUUnit, UnsupportedVariableWarning
 
 
 @dataclass(frozen=True)
@@ -141,7 +142,10 @@ def contract_findings(md: Any) -> list[Finding]:
 def _instantiation_findings(archive: FMUArchive) -> list[Finding]:
     """Instantiate, initialize, read every output, terminate: catches binaries that fail."""
     try:
-        with FMUUnit(archive, "validate") as unit:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UnsupportedVariableWarning)  # contract findings say it
+            unit = FMUUnit(archive, "validate")
+        with unit:
             unit.enter_initialization_mode(0.0)
             unit.exit_initialization_mode()
             bad = []

@@ -5,17 +5,25 @@ Every output of every unit is recorded at every base step into a CSV whose first
 step default to the system file's ``[system]`` values (an SSP's DefaultExperiment and base-step
 annotation, or an FMU's DefaultExperiment). Files
 are written to temporary names and renamed at the end, so a failed run leaves nothing behind.
+
+A unit that ends the run itself (an FMU's terminateSimulation) is not a failure: what was
+recorded up to the last communication point is written, and the command exits with
+:data:`EXIT_ENDED_BY_UNIT` so that scripts can tell a shortened run from a complete one.
 """
 
 from __future__ import annotations
 
 import os
+import sys
+import warnings
 from pathlib import Path
 
 import click
 
-from cosim.errors import CosimError, MasterError
+from cosim.errors import CosimError, MasterError, TerminationRequested
 from cosim.temp_files import temp_beside
+
+EXIT_ENDED_BY_UNIT = 3  # the run was ended early by a unit; the CSV holds what was recorded
 
 
 @click.command()
@@ -28,14 +36,32 @@ from cosim.temp_files import temp_beside
               help="PNG file to plot the outputs into.")
 @click.option("--algorithm", type=click.Choice(["jacobi", "gauss-seidel"]), default=None,
               help="Master algorithm (default: the system file's, else jacobi).")
+@click.option("--interface", type=click.Choice(["cs", "me"]), default=None,
+              help="For a single .fmu offering both: run its Co-Simulation (cs) or Model "
+                   "Exchange (me) interface (default: cs when present).")
 def simulate(system: Path, stop_time: float | None, step: float | None, out: Path,
-             plot: Path | None, algorithm: str | None) -> None:
-    """Simulate SYSTEM (a .toml system file, an .ssp/.ssd or a single .fmu), write its outputs."""
+             plot: Path | None, algorithm: str | None, interface: str | None) -> None:
+    """Simulate SYSTEM (a .toml system file, an .ssp/.ssd or a single .fmu), write its outputs.
+
+    Exit status: 0 when the run reached the stop time; 3 when a unit (an FMU asking to
+    terminate) ended it early, after writing what was recorded up to then; 1 on an error, with
+    nothing written; 2 on a usage error.
+    """
+    ended: TerminationRequested | None = None
     try:
         if plot is not None and plot.suffix.lower() != ".png":
             raise MasterError(f"--plot {plot}: the plot must be a .png file")
-        built, start, stop, algo = _load(system, stop_time, step, algorithm)
-        rec = _run(built, start, stop, algo)
+        if interface is not None and system.suffix.lower() != ".fmu":
+            raise MasterError(f"--interface {interface}: applies to a single .fmu; a system "
+                              "file chooses each FMU's interface in its options (kind)")
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            built, start, stop, algo = _load(system, stop_time, step, algorithm,
+                                             interface.upper() if interface else None)
+        for warning in caught:
+            click.echo(f"warning: {warning.message}", err=True)
+        _echo_integrators(built)
+        rec, ended = _run(built, start, stop, algo)
         tmp_plot = _plot_to_temp(rec, plot, built.name) if plot is not None else None
         try:
             rec.to_csv(out)
@@ -49,9 +75,22 @@ def simulate(system: Path, stop_time: float | None, step: float | None, out: Pat
         raise click.ClickException(str(exc)) from None
     click.echo(f"{out}: {len(rec)} samples of {len(rec.variables)} outputs, t = {start} .. "
                f"{rec.time[-1]:g} s" + (f"; plot {plot}" if plot is not None else ""))
+    if ended is not None:
+        click.echo(f"unit '{ended.unit}' ended the run at t = {ended.time:g} s: {ended.reason}; "
+                   f"recorded up to {rec.time[-1]:g} s of {stop:g} s", err=True)
+        sys.exit(EXIT_ENDED_BY_UNIT)
 
 
-def _load(path: Path, stop_time: float | None, step: float | None, algorithm: str | None):
+def _echo_integrators(built) -> None:
+    """Say how each Model Exchange unit is integrated, and to what accuracy."""
+    for unit in built.units:
+        if getattr(unit, "kind", None) == "ME":
+            click.echo(f"unit '{unit.name}' (Model Exchange): {unit.integrator.describe()}",
+                       err=True)
+
+
+def _load(path: Path, stop_time: float | None, step: float | None, algorithm: str | None,
+          kind: str | None = None):
     """(built system, start time, stop time, algorithm) from a system file or an FMU."""
     if not path.is_file():
         raise MasterError(f"{path}: no such file")
@@ -80,7 +119,7 @@ def _load(path: Path, stop_time: float | None, step: float | None, algorithm: st
         from cosim.fmi import load_fmu
         from cosim.system import System
 
-        unit = load_fmu(path, path.stem.replace(".", "_"))
+        unit = load_fmu(path, path.stem.replace(".", "_"), kind=kind)
         default = getattr(getattr(unit, "description", None), "default_experiment", {}) or {}
         start = default.get("startTime") or 0.0
         stop = stop_time if stop_time is not None else default.get("stopTime")
@@ -108,7 +147,8 @@ def _positive(value: float, option: str) -> float:
 
 
 def _run(built, start: float, stop: float, algorithm: str):
-    """Run with a progress bar; every output recorded at every tick."""
+    """Run with a progress bar; every output recorded at every tick. Returns the recorder and,
+    when a unit ended the run early, its request (what was recorded until then is kept)."""
     from tqdm import tqdm
 
     from cosim.master import Master
@@ -118,15 +158,20 @@ def _run(built, start: float, stop: float, algorithm: str):
     master.initialize(start)
     total = master.tick_of(stop)
     chunk = max(1, total // 200)
+    ended = None
     try:
         with tqdm(total=total, unit="step", desc=built.name, disable=None) as bar:
             while master.tick < total:
                 target = min(master.tick + chunk, total)
-                master.run(start + target * built.base_step)
+                try:
+                    master.run(start + target * built.base_step)
+                except TerminationRequested as exc:
+                    ended = exc
+                    break
                 bar.update(target - bar.n)
     finally:
         master.close()
-    return rec
+    return rec, ended
 
 
 def _plot_to_temp(rec, plot: Path, title: str) -> str:
