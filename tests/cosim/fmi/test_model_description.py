@@ -91,3 +91,54 @@ def test_fmi2_per_type_value_references_get_unit_references(switch_me_fmu2: Path
     assert desc.fmi_vr[x.value_reference] == desc.fmi_vr[crossings.value_reference] == 0
     assert (x.unit, x.start, crossings.type, switched.type) == ("m", 0.0, "Integer", "Boolean")
     assert desc.capabilities("ME").can_get_set_state and desc.number_of_event_indicators == 1
+
+
+ARRAY_XML = """<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="Sized" instantiationToken="{0}"
+  variableNamingConvention="structured">
+  <ModelExchange modelIdentifier="Sized"/>
+  <ModelVariables>
+    <Float64 name="time" valueReference="0" causality="independent" variability="continuous"/>
+    <UInt64 name="n" valueReference="1" causality="structuralParameter" variability="fixed"
+      start="2"/>
+    <Float64 name="u" valueReference="2" causality="input" start="0.5 1.5">
+      <Dimension valueReference="1"/>
+    </Float64>
+    <Float64 name="A" valueReference="3" causality="output" variability="continuous"
+      initial="exact" start="1 2 3 4 5 6">
+      <Dimension valueReference="1"/>
+      <Dimension start="3"/>
+    </Float64>
+    <Float64 name="der(A)" valueReference="4" causality="local" variability="continuous"
+      derivative="3">
+      <Dimension valueReference="1"/>
+      <Dimension start="3"/>
+    </Float64>
+  </ModelVariables>
+  <ModelStructure>
+    <Output valueReference="3" dependencies="2"/>
+    <ContinuousStateDerivative valueReference="4"/>
+    <InitialUnknown valueReference="4"/>
+  </ModelStructure>
+</fmiModelDescription>
+"""
+
+
+def test_an_array_sized_by_a_structural_parameter_becomes_its_elements(tmp_path: Path) -> None:
+    xml = tmp_path / "modelDescription.xml"
+    xml.write_text(ARRAY_XML)
+    desc = read_description(xml)
+    assert [v.name for v in desc.variables if v.name.startswith("A[")] == [
+        "A[1,1]", "A[1,2]", "A[1,3]", "A[2,1]", "A[2,2]", "A[2,3]"]
+    assert [desc.variable(f"u[{i}]").start for i in (1, 2)] == [0.5, 1.5]
+    a23 = desc.variable("A[2,3]")
+    assert a23.start == 6.0 and a23.depends_on == ("u[1]", "u[2]")
+    assert desc.fmi_vr[a23.value_reference] == 3 and desc.fmi_index[a23.value_reference] == 5
+    assert desc.fmi_size[3] == 6 and desc.number_of_states == 6  # a 2 x 3 state array
+
+
+def test_an_array_start_with_the_wrong_element_count_is_refused(tmp_path: Path) -> None:
+    xml = tmp_path / "modelDescription.xml"
+    xml.write_text(ARRAY_XML.replace('start="0.5 1.5"', 'start="0.5 1.5 2.5"'))
+    with pytest.raises(FMUError, match="array 'u' has 2 elements but 3 start values"):
+        read_description(xml)

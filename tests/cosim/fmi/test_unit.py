@@ -9,11 +9,19 @@ import fmpy
 import numpy as np
 import pytest
 
-from cosim.errors import CapabilityError, InputError, LifecycleError, StepError, UnitError
-from cosim.fmi import load_fmu
+from cosim.errors import (
+    CapabilityError,
+    FMUError,
+    InputError,
+    LifecycleError,
+    StepError,
+    TerminationRequested,
+    UnitError,
+)
+from cosim.fmi import UnsupportedVariableWarning, load_fmu
 from cosim.fmi.archive import FMUArchive
 from cosim.fmi.unit import FMUUnit
-from tests.fmu_builders import build_pythonfmu
+from tests.fmu_builders import build_pythonfmu, rewrite_model_description
 from tests.unit_contract import check_unit_contract
 
 G = 9.81
@@ -411,3 +419,105 @@ def test_an_only_once_per_process_fmu_refuses_a_second_live_instance(tmp_path: P
             load_fmu(archive, "second")
         first.close()
         load_fmu(archive, "third").close()
+
+
+# -- FMI 3 arrays, unsupported types, interfaces ---------------------------------------------------
+
+ARRAY_K = (1.0, 2.0, 4.0)  # Arrays3: der(x[i]) = -k[i] x[i] + u[i], x(0) = 1
+
+
+def arrays_exact(t: float, i: int, u: float = 0.0) -> float:
+    """x[i+1](t) of Arrays3 with u[i+1] held at ``u``."""
+    k = ARRAY_K[i]
+    return u / k + (1.0 - u / k) * math.exp(-k * t)
+
+
+def test_fmi3_array_elements_are_variables_named_with_one_based_indices(arrays_fmu3: Path) -> None:
+    with pytest.warns(UnsupportedVariableWarning):
+        unit = load_fmu(arrays_fmu3, "arr")
+    with unit:
+        names = [v.name for v in unit.variables]
+        assert names[:9] == ["k[1]", "k[2]", "k[3]", "u[1]", "u[2]", "u[3]", "x[1]", "x[2]",
+                             "x[3]"]
+        assert [unit.variable(f"k[{i}]").start for i in (1, 2, 3)] == list(ARRAY_K)
+        assert [v.name for v in unit.outputs()] == ["x[1]", "x[2]", "x[3]", "interface"]
+        assert unit.variable("u[2]").causality == "input"
+
+
+@pytest.mark.parametrize(("kind", "interface"), [("CS", 1), ("ME", 2)])
+def test_both_interfaces_of_an_array_fmu_follow_the_closed_form(arrays_fmu3: Path, kind: str,
+                                                                interface: int) -> None:
+    with pytest.warns(UnsupportedVariableWarning), \
+            load_fmu(arrays_fmu3, "arr", kind=kind) as unit:
+        assert unit.description.number_of_states == 3  # one array of 3 states
+        x = run(unit, ["x[1]", "x[2]", "x[3]"], 1.0, 0.05, inputs={"u[2]": 3.0})
+        assert unit.get("interface") == interface
+        assert unit.get_real([unit.vr("u[1]"), unit.vr("u[3]")]) == [0.0, 0.0]
+    exact = [[arrays_exact(k * 0.05, i, 3.0 if i == 1 else 0.0) for i in range(3)]
+             for k in range(21)]
+    exact[0][1] = 1.0  # the input is set from the first step on
+    np.testing.assert_allclose(x, exact, rtol=0, atol=1e-12 if kind == "CS" else 1e-6)
+
+
+def test_an_array_input_element_is_connected_and_its_outputs_recorded(arrays_fmu3: Path) -> None:
+    from cosim.master import Master
+    from cosim.system import System
+    from tests.cosim.mock_units import FunctionUnit
+
+    system = System("arrays")
+    system.add_unit(FunctionUnit("src", {}, {"y": lambda t, u: 2.0}, starts={"y": 2.0}))
+    with pytest.warns(UnsupportedVariableWarning):
+        system.add_unit(load_fmu(arrays_fmu3, "arr"))
+    system.connect("src.y", "arr.u[3]")
+    master = Master(system.build(0.05))
+    rec = master.record(["arr.x[1]", "arr.x[3]"])
+    master.initialize(0.0)
+    master.run(1.0)
+    master.close()
+    np.testing.assert_allclose(rec["arr.x[3]"], [arrays_exact(k * 0.05, 2, 2.0)
+                                                 for k in range(21)], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(rec["arr.x[1]"][-1], math.exp(-1.0), rtol=0, atol=1e-12)
+
+
+def test_binary_and_clock_variables_are_named_in_a_warning(arrays_fmu3: Path) -> None:
+    with pytest.warns(UnsupportedVariableWarning,
+                      match=r"unit 'arr': FMU variables blob \(type Binary\), tick \(type Clock\) "
+                            "are not recorded"):
+        load_fmu(arrays_fmu3, "arr").close()
+
+
+def test_a_scheduled_execution_only_fmu_is_refused_saying_so(arrays_fmu3: Path,
+                                                             tmp_path: Path) -> None:
+    fmu = tmp_path / "se.fmu"
+    fmu.write_bytes(arrays_fmu3.read_bytes())
+
+    def scheduled_only(xml: str) -> str:
+        start, end = xml.index("<ModelExchange"), xml.index("<UnitDefinitions>")
+        return xml[:start] + '<ScheduledExecution modelIdentifier="Arrays3"/>\n  ' + xml[end:]
+
+    rewrite_model_description(fmu, scheduled_only)
+    with pytest.raises(FMUError, match="offers only the ScheduledExecution interface, which "
+                                       "this importer does not run"):
+        load_fmu(fmu, "se")
+
+
+# -- FMUs that end the run -------------------------------------------------------------------------
+
+def test_an_fmi2_fmu_ending_the_run_raises_termination_requested(stop_fmu2: Path) -> None:
+    with load_fmu(stop_fmu2, "stop") as unit:
+        with pytest.raises(TerminationRequested, match="fmi2Discard with fmi2Terminated") as exc:
+            run(unit, ["y"], 1.0, 0.05)
+        assert (exc.value.unit, exc.value.time) == ("stop", pytest.approx(0.35, abs=1e-12))
+        assert unit.get("y") == pytest.approx(0.35, abs=1e-12)  # outputs stay readable
+        unit.terminate()  # FMI: fmi2Terminate is the call that follows
+
+
+def test_an_fmi3_fmu_returning_early_to_terminate_names_its_last_time(arrays_fmu3: Path) -> None:
+    with pytest.warns(UnsupportedVariableWarning), \
+            load_fmu(arrays_fmu3, "arr", start_values={"t_stop": 0.37}) as unit:
+        with pytest.raises(TerminationRequested, match="terminateSimulation with earlyReturn") \
+                as exc:
+            run(unit, ["x[1]"], 1.0, 0.05)
+        assert exc.value.time == pytest.approx(0.37, abs=1e-12)
+        assert unit.get("x[1]") == pytest.approx(math.exp(-0.37), abs=1e-12)
+        unit.terminate()

@@ -88,3 +88,70 @@ def test_console_entry_point_prints_one_line_and_exits_1(tmp_path):
          str(tmp_path / "o.csv")], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 1
     assert proc.stderr.strip().count("\n") == 0 and "none.toml: no such file" in proc.stderr
+
+
+def test_an_fmu_ending_the_run_keeps_what_was_recorded_and_exits_3(tmp_path, stop_fmu2):
+    out = tmp_path / "stop.csv"
+    result = invoke(str(stop_fmu2), "--out", str(out))  # DefaultExperiment: 1 s in 50 ms steps
+    assert result.exit_code == 3, result.output
+    assert "unit 'Stop2' ended the run at t = 0.35 s: the FMU asked to terminate (fmi2DoStep: " \
+           "fmi2Discard with fmi2Terminated); recorded up to 0.35 s of 1 s" in result.output
+    header, data = read(out)
+    assert header == ["time", "Stop2.y"]
+    np.testing.assert_allclose(data[:, 0], np.arange(8) * 0.05, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(data[:, 1], data[:, 0], rtol=0, atol=1e-12)
+
+
+def test_an_fmi3_fmu_ending_the_run_early_names_its_last_time(tmp_path, arrays_fmu3):
+    system = tmp_path / "arrays.toml"
+    system.write_text(f"[system]\nbase_step = 0.05\nstop_time = 1.0\n[units.arr]\n"
+                      f"fmu = '{arrays_fmu3}'\n"
+                      "options = { start_values = { t_stop = 0.37 } }\n")
+    out = tmp_path / "a.csv"
+    result = invoke(str(system), "--out", str(out))
+    assert result.exit_code == 3, result.output
+    assert "unit 'arr' ended the run at t = 0.37 s: the FMU asked to terminate (fmi3DoStep: " \
+           "terminateSimulation with earlyReturn); recorded up to 0.35 s of 1 s" in result.output
+    assert read(out)[1].shape == (8, 5)
+
+
+def test_the_exit_status_of_a_shortened_run_is_documented():
+    result = CliRunner().invoke(cli, ["simulate", "--help"])
+    text = " ".join(result.output.split())  # undo click's line wrapping
+    assert "3 when a unit (an FMU asking to terminate) ended it early, after writing what was " \
+           "recorded up to then" in text
+
+
+def test_array_outputs_are_recorded_element_wise_and_binary_clock_are_warned(tmp_path,
+                                                                            arrays_fmu3):
+    out = tmp_path / "arrays.csv"
+    result = invoke(str(arrays_fmu3), "--out", str(out))
+    assert result.exit_code == 0, result.output
+    assert "4 outputs" in result.output
+    assert "warning: unit 'Arrays3': FMU variables blob (type Binary), tick (type Clock) are " \
+           "not recorded" in result.output
+    header, data = read(out)
+    assert header == ["time", "Arrays3.x[1]", "Arrays3.x[2]", "Arrays3.x[3]",
+                      "Arrays3.interface"]
+    np.testing.assert_allclose(data[-1, 1:4], np.exp(-np.array([1.0, 2.0, 4.0])), rtol=1e-12)
+
+
+@pytest.mark.parametrize(("interface", "code"), [("cs", 1), ("me", 2)])
+def test_interface_picks_co_simulation_or_model_exchange(tmp_path, arrays_fmu3, interface, code):
+    out = tmp_path / f"{interface}.csv"
+    result = invoke(str(arrays_fmu3), "--interface", interface, "--out", str(out))
+    assert result.exit_code == 0, result.output
+    header, data = read(out)
+    assert np.all(data[:, header.index("Arrays3.interface")] == code)
+    accuracy = "unit 'Arrays3' (Model Exchange): Dormand-Prince 5(4), rtol 1e-06, atol 1e-08"
+    assert (accuracy in result.output) == (interface == "me")
+    np.testing.assert_allclose(data[-1, 1:4], np.exp(-np.array([1.0, 2.0, 4.0])), atol=1e-6)
+
+
+def test_interface_is_refused_for_a_system_file_and_a_missing_interface(tmp_path, msd_fmu2):
+    result = invoke(str(DEMO), "--interface", "me", "--out", str(tmp_path / "o.csv"))
+    assert result.exit_code == 1 and "--interface me: applies to a single .fmu" in result.output
+    result = invoke(str(msd_fmu2), "--interface", "me", "--stop-time", "0.1", "--step", "0.01",
+                    "--out", str(tmp_path / "o.csv"))
+    assert result.exit_code == 1 and "has no ModelExchange interface" in result.output
+    assert list(tmp_path.iterdir()) == []
