@@ -12,6 +12,7 @@ from typing import Any
 from cosim.errors import InputError
 from cosim.system import Connection
 from cosim.unit import PythonUnit, Unit
+from cosim.variables import COERCE
 
 
 @dataclass(frozen=True)
@@ -43,8 +44,8 @@ def accessors(unit: Unit, vtype: str) -> tuple[Any, Any]:
     """(getter, setter) by value reference for ``vtype`` on ``unit``.
 
     For a plain PythonUnit the master moves values straight between ``values`` lists: the
-    types and causalities were checked when the system was built, so only the per-value checks
-    remain (Real: converted to float, non-finite refused with an InputError naming the input).
+    types and causalities were checked when the system was built, so only the per-value rule
+    remains (:func:`cosim.variables.coerce`; a refusal is an InputError naming the input).
     """
     kind = vtype.lower()
     if not _plain_python_unit(unit) or vtype not in ("Real", "Integer", "Boolean"):
@@ -55,33 +56,18 @@ def accessors(unit: Unit, vtype: str) -> tuple[Any, Any]:
         store = unit.values
         return [store[vr] for vr in vrs]
 
-    def set_real(vrs: Sequence[int], values: Sequence[Any]) -> None:
-        store = unit.values
-        for vr, value in zip(vrs, values, strict=True):
-            x = float(value)
-            if x - x != 0.0:
-                raise InputError(f"non-finite value {x}", unit=unit.name,
-                                 variable=names[vr], time=unit.time)
-            store[vr] = x
+    def setter(convert: Callable[[Any], Any]) -> Callable[[Sequence[int], Sequence[Any]], None]:
+        def set_(vrs: Sequence[int], values: Sequence[Any]) -> None:
+            store = unit.values
+            for vr, value in zip(vrs, values, strict=True):
+                try:
+                    store[vr] = convert(value)
+                except ValueError as exc:
+                    raise InputError(str(exc), unit=unit.name, variable=names[vr],
+                                     time=unit.time) from None
+        return set_
 
-    def set_integer(vrs: Sequence[int], values: Sequence[Any]) -> None:
-        store = unit.values
-        for vr, value in zip(vrs, values, strict=True):
-            try:
-                whole = not isinstance(value, bool) and int(value) == value
-            except (TypeError, ValueError):
-                whole = False
-            if not whole:
-                raise InputError(f"expected an Integer, got {value!r}", unit=unit.name,
-                                 variable=names[vr], time=unit.time)
-            store[vr] = int(value)
-
-    def set_boolean(vrs: Sequence[int], values: Sequence[Any]) -> None:
-        store = unit.values
-        for vr, value in zip(vrs, values, strict=True):
-            store[vr] = bool(value)
-
-    return get, {"Real": set_real, "Integer": set_integer, "Boolean": set_boolean}[vtype]
+    return get, setter(COERCE[vtype])
 
 
 def group_transfers(units: dict[str, Unit], connections: Sequence[Connection]) -> list[Transfer]:

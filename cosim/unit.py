@@ -15,13 +15,12 @@ Values are moved by value reference, vectorised: ``set_real([vr, ...], [value, .
 from __future__ import annotations
 
 import copy
-import math
 from collections.abc import Sequence
 from enum import Enum
 from typing import Any
 
 from cosim.errors import CapabilityError, InputError, LifecycleError, StepError, UnitError
-from cosim.variables import PYTHON_TYPES, Variable
+from cosim.variables import PYTHON_TYPES, Variable, coerce, settable
 
 
 class Phase(Enum):
@@ -31,6 +30,9 @@ class Phase(Enum):
     INITIALIZATION = 2
     STEP = 3
     TERMINATED = 4
+
+
+_BEFORE_STEP = (Phase.INSTANTIATED, Phase.INITIALIZATION)
 
 
 class Unit:
@@ -290,6 +292,8 @@ class PythonUnit(Unit):
         return self._declare(name, "input", start, **kw)
 
     def output(self, name: str, start: Any = 0.0, **kw: Any) -> Variable:
+        """An output the unit computes (initial "calculated": it cannot be set)."""
+        kw.setdefault("initial", "calculated")
         return self._declare(name, "output", start, **kw)
 
     def parameter(self, name: str, start: Any, **kw: Any) -> Variable:
@@ -350,28 +354,9 @@ class PythonUnit(Unit):
         self.values[var.value_reference] = _coerce(self, var, value)
 
     def _settable(self, var: Variable) -> None:
-        if var.causality == "input":
-            return
-        if var.causality == "parameter":
-            if (
-                self.phase in (Phase.INSTANTIATED, Phase.INITIALIZATION)
-                or var.variability == "tunable"
-            ):
-                return
-            raise InputError(
-                f"{var.variability} parameter cannot be set after initialization",
-                unit=self.name,
-                variable=var.name,
-                time=self.time,
-            )
-        if var.causality == "local" and self.phase != Phase.STEP:
-            return
-        raise InputError(
-            f"a variable of causality '{var.causality}' cannot be set",
-            unit=self.name,
-            variable=var.name,
-            time=self.time,
-        )
+        reason = settable(var, self.phase in _BEFORE_STEP)
+        if reason:
+            raise InputError(reason, unit=self.name, variable=var.name, time=self.time)
 
     def _set(self, vrs: Sequence[int], values: Sequence[Any], vtype: str) -> None:
         if len(vrs) != len(values):
@@ -441,32 +426,8 @@ def _infer_type(start: Any) -> str:
 
 
 def _coerce(unit: Unit, var: Variable, value: Any) -> Any:
-    """Convert ``value`` to the variable's type; refuse NaN/inf and lossy conversions."""
-    if var.type == "Real":
-        try:
-            out = float(value)
-        except (TypeError, ValueError):
-            raise InputError(
-                f"expected a Real, got {value!r}", unit=unit.name, variable=var.name, time=unit.time
-            ) from None
-        if not math.isfinite(out):
-            raise InputError(
-                f"non-finite value {out}", unit=unit.name, variable=var.name, time=unit.time
-            )
-        return out
-    if var.type == "Integer":
-        if isinstance(value, bool) or not isinstance(value, int | float) or int(value) != value:
-            raise InputError(
-                f"expected an Integer, got {value!r}",
-                unit=unit.name,
-                variable=var.name,
-                time=unit.time,
-            )
-        return int(value)
-    if var.type == "Boolean":
-        return bool(value)
-    if not isinstance(value, str):
-        raise InputError(
-            f"expected a String, got {value!r}", unit=unit.name, variable=var.name, time=unit.time
-        )
-    return value
+    """``value`` converted to the variable's type (:func:`cosim.variables.coerce`)."""
+    try:
+        return coerce(var.type, value)
+    except ValueError as exc:
+        raise InputError(str(exc), unit=unit.name, variable=var.name, time=unit.time) from None

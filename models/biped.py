@@ -51,6 +51,7 @@ import numpy as np
 from cosim.errors import InputError, ParameterFileError, StepError
 from cosim.parameters import ParameterSet, load_parameters
 from cosim.unit import PythonUnit
+from cosim.variables import real
 from models.biped_compiled import BipedCompiled
 from models.biped_forces import S_ACC, S_AUX, S_FEET_HIP, S_HIP, S_Q, S_QD
 from models.biped_params import BipedParameters, load_biped_parameters
@@ -198,19 +199,16 @@ class BipedPlant(PythonUnit):
         self._physics = None
 
     def set_real(self, vrs: Sequence[int], values: Sequence[float]) -> None:
-        """Fast path for finite values on inputs (the master's every-step call); anything else,
-        including the error for NaN/inf naming input and time, goes through the base class."""
+        """Fast path for values on inputs (the master's every-step call), by the contract's rule
+        (:func:`cosim.variables.real`); anything else, including the error naming input and
+        time, goes through the base class."""
         store, inputs = self.values, self._input_vr_set
         try:
             if len(vrs) == len(values) and inputs.issuperset(vrs):
                 for vr, value in zip(vrs, values, strict=True):
-                    x = float(value)
-                    if not math.isfinite(x):
-                        break
-                    store[vr] = x
-                else:
-                    return
-        except (TypeError, ValueError):
+                    store[vr] = real(value)
+                return
+        except ValueError:
             pass
         super().set_real(vrs, values)
 

@@ -426,12 +426,16 @@ class FMI3Binding(FMIBinding):
 
     def do_step(self, t: float, h: float) -> None:
         status = self._do_step_fn(self.component, t, h, True, *self._step_refs)
+        if self._flags[1].value and status <= 2:  # terminateSimulation, with OK or Discard
+            if self._flags[2].value:
+                raise FMUTerminated("fmi3DoStep", self._time_out.value,
+                                    "terminateSimulation with earlyReturn")
+            # a discarded step ends where it began; a completed one at its end
+            discarded = status == 2
+            raise FMUTerminated("fmi3DoStep", t if discarded else t + h,
+                                "terminateSimulation" + (" with fmi3Discard" if discarded else ""))
         if status > 1:
             self.check("fmi3DoStep", status)
-        if self._flags[1].value:
-            early = bool(self._flags[2].value)
-            raise FMUTerminated("fmi3DoStep", self._time_out.value if early else t + h,
-                                "terminateSimulation" + (" with earlyReturn" if early else ""))
         if self._flags[2].value:
             raise FMICallFailed("fmi3DoStep", 2, [
                 f"the FMU returned early at t={self._time_out.value}"])

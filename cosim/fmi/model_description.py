@@ -196,6 +196,7 @@ def _variable(mv: Any, index: int, vr: int, name: str,
         unit=unit,
         description=mv.description or "",
         depends_on=depends.get(id(mv), None) if causality == "output" else (),
+        initial=mv.initial if mv.initial in ("exact", "approx", "calculated") else None,
     )
 
 

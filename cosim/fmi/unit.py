@@ -11,7 +11,6 @@ the instance without extracting again.
 
 from __future__ import annotations
 
-import math
 import warnings
 import weakref
 from collections.abc import Sequence
@@ -33,9 +32,7 @@ from cosim.fmi.binding import FMIBinding, FMICallFailed, FMUTerminated, make_bin
 from cosim.fmi.me_integration import IntegratorOptions, MEState, advance, crossed, handle_event
 from cosim.fmi.model_description import FMUDescription, describe
 from cosim.unit import Phase, Unit
-from cosim.variables import Variable
-
-_SETTABLE_ALWAYS = ("input",)
+from cosim.variables import COERCE, Variable, settable
 
 
 class UnsupportedVariableWarning(UserWarning):
@@ -238,37 +235,39 @@ class FMUUnit(Unit):
         return self._get("Real", vrs)
 
     def set_real(self, vrs: Sequence[int], values: Sequence[float]) -> None:
-        total = sum(values)
-        if not math.isfinite(total):
-            self._refuse_non_finite(vrs, values)
-        self._set("Real", vrs, values)
+        self._set("Real", vrs, self._coerced("Real", vrs, values))
 
     def get_integer(self, vrs: Sequence[int]) -> list[int]:
         return self._get("Integer", vrs)
 
     def set_integer(self, vrs: Sequence[int], values: Sequence[int]) -> None:
-        for vr, v in zip(vrs, values, strict=True):
-            if isinstance(v, bool) or not isinstance(v, int | np.integer):
-                if not (isinstance(v, float | np.floating) and float(v).is_integer()):
-                    raise InputError(f"expected an Integer, got {v!r}", unit=self.name,
-                                     variable=self._name_of(vr), time=self.time)
-        self._set("Integer", vrs, [int(v) for v in values])
+        self._set("Integer", vrs, self._coerced("Integer", vrs, values))
 
     def get_boolean(self, vrs: Sequence[int]) -> list[bool]:
         return self._get("Boolean", vrs)
 
     def set_boolean(self, vrs: Sequence[int], values: Sequence[bool]) -> None:
-        self._set("Boolean", vrs, [bool(v) for v in values])
+        self._set("Boolean", vrs, self._coerced("Boolean", vrs, values))
 
     def get_string(self, vrs: Sequence[int]) -> list[str]:
         return self._get("String", vrs)
 
     def set_string(self, vrs: Sequence[int], values: Sequence[str]) -> None:
-        for vr, v in zip(vrs, values, strict=True):
-            if not isinstance(v, str):
-                raise InputError(f"expected a String, got {v!r}", unit=self.name,
-                                 variable=self._name_of(vr), time=self.time)
-        self._set("String", vrs, values)
+        self._set("String", vrs, self._coerced("String", vrs, values))
+
+    def _coerced(self, vtype: str, vrs: Sequence[int], values: Sequence[Any]) -> list[Any]:
+        """``values`` converted by the contract's rule; an InputError names the first bad one."""
+        convert = COERCE[vtype]
+        try:
+            return [convert(v) for v in values]
+        except ValueError:
+            for vr, v in zip(vrs, values, strict=False):
+                try:
+                    convert(v)
+                except ValueError as exc:
+                    raise InputError(str(exc), unit=self.name, variable=self._name_of(vr),
+                                     time=self.time) from None
+            raise
 
     def _get(self, vtype: str, vrs: Sequence[int]) -> list[Any]:
         key = vrs if type(vrs) is tuple else tuple(vrs)
@@ -311,31 +310,9 @@ class FMUUnit(Unit):
                 self._check_settable(var)
 
     def _check_settable(self, var: Variable) -> None:
-        if var.causality in _SETTABLE_ALWAYS:
-            return
-        if var.causality == "parameter":
-            if self.phase in (Phase.INSTANTIATED, Phase.INITIALIZATION) \
-                    or var.variability == "tunable":
-                return
-            raise InputError(f"{var.variability} parameter cannot be set after initialization",
-                             unit=self.name, variable=var.name, time=self.time)
-        if var.causality in ("local", "output") and var.variability != "constant" \
-                and self.phase in (Phase.INSTANTIATED, Phase.INITIALIZATION) \
-                and var.start is not None:
-            return  # FMI: variables with initial exact/approx (a start) take a value before init
-        raise InputError(f"a variable of causality '{var.causality}' cannot be set",
-                         unit=self.name, variable=var.name, time=self.time)
-
-    def _refuse_non_finite(self, vrs: Sequence[int], values: Sequence[float]) -> None:
-        for vr, v in zip(vrs, values, strict=True):
-            try:
-                ok = math.isfinite(float(v))
-            except (TypeError, ValueError):
-                raise InputError(f"expected a Real, got {v!r}", unit=self.name,
-                                 variable=self._name_of(vr), time=self.time) from None
-            if not ok:
-                raise InputError(f"non-finite value {v}", unit=self.name,
-                                 variable=self._name_of(vr), time=self.time)
+        reason = settable(var, self.phase in (Phase.INSTANTIATED, Phase.INITIALIZATION))
+        if reason:
+            raise InputError(reason, unit=self.name, variable=var.name, time=self.time)
 
     def _name_of(self, vr: int) -> str | None:
         var = self._by_vr.get(vr)
