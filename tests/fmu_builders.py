@@ -306,8 +306,9 @@ def build_c_fmu(folder: Path | str, model: str) -> Path:
     Stop2 (FMI 2.0 CS): y = time; fmi2DoStep returns fmi2Discard with fmi2Terminated once the
     step would pass t_stop (0.35 s), last successful time = the step's start.
     Arrays3 (FMI 3.0 CS and ME): der(x[i]) = -k[i] x[i] + u[i] over arrays of 3 (k = 1, 2, 4;
-    x(0) = 1); Int32 ``interface`` 1 (CS) or 2 (ME); a Binary ``blob`` and a Clock ``tick``; in
-    CS the FMU ends the run at t_stop (default 1e30 s) with terminateSimulation and earlyReturn.
+    x(0) = 1); Int32 ``interface`` 1 (CS) or 2 (ME); a Binary ``blob`` and a Clock ``tick``; the
+    FMU ends the run at t_stop (default 1e30 s): in CS with terminateSimulation and earlyReturn,
+    in ME from fmi3CompletedIntegratorStep.
     """
     import fmpy
 

@@ -5,6 +5,7 @@
  *   interface = 1 when instantiated for Co-Simulation, 2 for Model Exchange
  *   CS: fmi3DoStep advances x exactly (exponential); once t + h passes t_stop it advances to
  *       t_stop only and returns terminateSimulation = earlyReturn = true, lastSuccessfulTime.
+ *   ME: fmi3CompletedIntegratorStep asks to terminate once the time reaches t_stop.
  *   blob (Binary) and tick (Clock) exist to be declared; their getters answer with fixed values.
  */
 #include <math.h>
@@ -249,7 +250,7 @@ fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance c) { return fmi3OK; }
 fmi3Status fmi3CompletedIntegratorStep(fmi3Instance c, fmi3Boolean noPrior,
                                        fmi3Boolean *enterEvent, fmi3Boolean *terminate) {
     *enterEvent = fmi3False;
-    *terminate = fmi3False;
+    *terminate = ((Model *)c)->time >= ((Model *)c)->t_stop;
     return fmi3OK;
 }
 fmi3Status fmi3SetTime(fmi3Instance c, fmi3Float64 t) { ((Model *)c)->time = t; return fmi3OK; }

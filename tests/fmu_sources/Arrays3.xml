@@ -3,7 +3,7 @@
   instantiationToken="{3c1d8e6a-2f4b-4a7e-9c5d-8b0e1f2a3d04}"
   description="der(x[i]) = -k[i] x[i] + u[i] over arrays of 3; a Binary and a Clock variable"
   generationTool="tests/fmu_builders.py" variableNamingConvention="structured">
-  <ModelExchange modelIdentifier="Arrays3"/>
+  <ModelExchange modelIdentifier="Arrays3" needsCompletedIntegratorStep="true"/>
   <CoSimulation modelIdentifier="Arrays3" canHandleVariableCommunicationStepSize="true"
     canReturnEarlyAfterIntermediateUpdate="true"/>
   <UnitDefinitions>
@@ -28,7 +28,7 @@
     <Int32 name="interface" valueReference="5" causality="output" variability="discrete" initial="calculated"
       description="1: instantiated for Co-Simulation, 2: for Model Exchange"/>
     <Float64 name="t_stop" valueReference="6" causality="parameter" variability="fixed" start="1e30" unit="s"
-      description="Co-Simulation: the FMU ends the run at this time"/>
+      description="the FMU ends the run at this time"/>
     <Binary name="blob" valueReference="7" causality="output" variability="discrete" initial="exact">
       <Start value="0a0b"/>
     </Binary>

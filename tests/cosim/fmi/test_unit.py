@@ -521,3 +521,13 @@ def test_an_fmi3_fmu_returning_early_to_terminate_names_its_last_time(arrays_fmu
         assert exc.value.time == pytest.approx(0.37, abs=1e-12)
         assert unit.get("x[1]") == pytest.approx(math.exp(-0.37), abs=1e-12)
         unit.terminate()
+
+
+def test_an_me_fmu_asking_to_terminate_after_an_integrator_step_ends_the_run(
+        arrays_fmu3: Path) -> None:
+    with pytest.warns(UnsupportedVariableWarning), \
+            load_fmu(arrays_fmu3, "arr", kind="ME", start_values={"t_stop": 0.37}) as unit:
+        with pytest.raises(TerminationRequested, match="completedIntegratorStep") as exc:
+            run(unit, ["x[1]"], 1.0, 0.05)
+        assert 0.37 <= exc.value.time <= 0.40  # the first accepted integrator step past t_stop
+        assert unit.time == pytest.approx(0.35)  # the last communication point reached
