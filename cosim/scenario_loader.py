@@ -8,8 +8,10 @@ the FMU's DefaultExperiment (start, stop, step size).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 from cosim.errors import SystemFileError
 from cosim.registry import UnitRegistry
@@ -19,13 +21,18 @@ from cosim.system import BuiltSystem, System
 SUFFIXES = (".toml", ".ssp", ".ssd", ".fmu")
 
 
-def read_scenario(path: str | Path, units: UnitRegistry | None = None) -> Scenario:
+def read_scenario(path: str | Path, units: UnitRegistry | None = None,
+                  fmu_options: Mapping[str, Any] | None = None) -> Scenario:
     """The scenario (unbuilt System, default experiment) in the file at ``path``; ``units``
-    builds the units a system file names by kind."""
+    builds the units a system file names by kind; ``fmu_options`` are keyword arguments of
+    :func:`cosim.fmi.load_fmu` for a single FMU (e.g. ``kind="ME"``), refused for other files."""
     path = Path(path)
     if not path.is_file():
         raise SystemFileError(f"{path}: no such file")
     suffix = path.suffix.lower()
+    if fmu_options and suffix != ".fmu":
+        raise SystemFileError(f"{path}: FMU options ({', '.join(fmu_options)}) apply to a single "
+                              ".fmu; a system file gives each FMU's options itself")
     if suffix == ".toml":
         from cosim.system_file import load_system_file
 
@@ -35,24 +42,26 @@ def read_scenario(path: str | Path, units: UnitRegistry | None = None) -> Scenar
 
         return read_ssp(path)
     if suffix == ".fmu":
-        return _fmu_scenario(path)
+        return _fmu_scenario(path, fmu_options or {})
     raise SystemFileError(f"{path}: a scenario is a .toml system file, an .ssp/.ssd or an .fmu, "
                           f"not '{suffix}'")
 
 
 def load_scenario(path: str | Path, base_step: float | None = None,
-                  units: UnitRegistry | None = None) -> tuple[BuiltSystem, DefaultExperiment]:
+                  units: UnitRegistry | None = None,
+                  fmu_options: Mapping[str, Any] | None = None,
+                  ) -> tuple[BuiltSystem, DefaultExperiment]:
     """The system in the file at ``path``, built at ``base_step`` (s; default: the file's), and
     its default experiment (with the base step it was built at)."""
-    scenario = read_scenario(path, units)
+    scenario = read_scenario(path, units, fmu_options)
     built = scenario.build(base_step)
     return built, replace(scenario.experiment, base_step=built.base_step)
 
 
-def _fmu_scenario(path: Path) -> Scenario:
+def _fmu_scenario(path: Path, options: Mapping[str, Any]) -> Scenario:
     from cosim.fmi import load_fmu
 
-    unit = load_fmu(path, path.stem.replace(".", "_"))
+    unit = load_fmu(path, path.stem.replace(".", "_"), **options)
     default = getattr(getattr(unit, "description", None), "default_experiment", {}) or {}
     system = System(unit.name)
     system.add_unit(unit)

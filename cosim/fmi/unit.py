@@ -11,7 +11,7 @@ the instance without extracting again.
 
 from __future__ import annotations
 
-import math
+import warnings
 import weakref
 from collections.abc import Sequence
 from pathlib import Path
@@ -19,15 +19,26 @@ from typing import Any
 
 import numpy as np
 
-from cosim.errors import CapabilityError, FMUError, InputError, StepError, UnitError
+from cosim.errors import (
+    CapabilityError,
+    FMUError,
+    InputError,
+    StepError,
+    TerminationRequested,
+    UnitError,
+)
 from cosim.fmi.archive import ExtractionLimits, FMUArchive, Kind
-from cosim.fmi.binding import FMIBinding, FMICallFailed, make_binding
+from cosim.fmi.binding import FMIBinding, FMICallFailed, FMUTerminated, make_binding
 from cosim.fmi.me_integration import IntegratorOptions, MEState, advance, crossed, handle_event
 from cosim.fmi.model_description import FMUDescription, describe
 from cosim.unit import Phase, Unit
-from cosim.variables import Variable
+from cosim.variables import COERCE, Variable, settable
 
-_SETTABLE_ALWAYS = ("input",)
+
+class UnsupportedVariableWarning(UserWarning):
+    """An FMU declares variables the unit contract cannot carry (FMI 3 Binary, Clock): the unit
+    runs without them, so they are neither recorded nor connectable."""
+
 _ONCE_PER_PROCESS: dict[str, str] = {}  # instantiation token:kind -> unit holding the instance
 
 
@@ -76,6 +87,12 @@ class FMUUnit(Unit):
             archive.model_description, archive.folder / "modelDescription.xml")
         self.kind: Kind = archive.kind
         super().__init__(name or self.description.model_name)
+        unsupported = [t for t in self.description.skipped if "independent variable" not in t]
+        if unsupported:
+            warnings.warn(UnsupportedVariableWarning(
+                f"unit '{self.name}': FMU variables {', '.join(unsupported)} are not recorded "
+                "and cannot be connected (the unit contract carries Real, Integer, Boolean and "
+                "String)"), stacklevel=4)
         caps = self.description.capabilities(self.kind)
         self.can_get_set_state = caps.can_get_set_state
         self.can_handle_variable_step = caps.can_handle_variable_step
@@ -96,7 +113,8 @@ class FMUUnit(Unit):
             self.description.fmi_version, folder=archive.folder, binary=archive.binary,
             model_identifier=caps.model_identifier, token=self.description.instantiation_token,
             kind=self.kind, instance_name=self.name, fmi_type=self.description.fmi_type,
-            fmi_vr=self.description.fmi_vr, n_states=self.description.number_of_states,
+            fmi_vr=self.description.fmi_vr, fmi_index=self.description.fmi_index,
+            fmi_size=self.description.fmi_size, n_states=self.description.number_of_states,
             n_indicators=self.description.number_of_event_indicators, echo_log=echo_log),
             "instantiate")
         self._apply_start_values()
@@ -136,6 +154,9 @@ class FMUUnit(Unit):
         if self.kind == "CS":
             try:
                 self._b.do_step(current_time, step_size)
+            except FMUTerminated as exc:
+                raise TerminationRequested(f"the FMU asked to terminate ({exc})", unit=self.name,
+                                           time=exc.time) from None
             except FMICallFailed as exc:
                 raise StepError(str(exc), unit=self.name, time=current_time) from None
             return
@@ -214,37 +235,39 @@ class FMUUnit(Unit):
         return self._get("Real", vrs)
 
     def set_real(self, vrs: Sequence[int], values: Sequence[float]) -> None:
-        total = sum(values)
-        if not math.isfinite(total):
-            self._refuse_non_finite(vrs, values)
-        self._set("Real", vrs, values)
+        self._set("Real", vrs, self._coerced("Real", vrs, values))
 
     def get_integer(self, vrs: Sequence[int]) -> list[int]:
         return self._get("Integer", vrs)
 
     def set_integer(self, vrs: Sequence[int], values: Sequence[int]) -> None:
-        for vr, v in zip(vrs, values, strict=True):
-            if isinstance(v, bool) or not isinstance(v, int | np.integer):
-                if not (isinstance(v, float | np.floating) and float(v).is_integer()):
-                    raise InputError(f"expected an Integer, got {v!r}", unit=self.name,
-                                     variable=self._name_of(vr), time=self.time)
-        self._set("Integer", vrs, [int(v) for v in values])
+        self._set("Integer", vrs, self._coerced("Integer", vrs, values))
 
     def get_boolean(self, vrs: Sequence[int]) -> list[bool]:
         return self._get("Boolean", vrs)
 
     def set_boolean(self, vrs: Sequence[int], values: Sequence[bool]) -> None:
-        self._set("Boolean", vrs, [bool(v) for v in values])
+        self._set("Boolean", vrs, self._coerced("Boolean", vrs, values))
 
     def get_string(self, vrs: Sequence[int]) -> list[str]:
         return self._get("String", vrs)
 
     def set_string(self, vrs: Sequence[int], values: Sequence[str]) -> None:
-        for vr, v in zip(vrs, values, strict=True):
-            if not isinstance(v, str):
-                raise InputError(f"expected a String, got {v!r}", unit=self.name,
-                                 variable=self._name_of(vr), time=self.time)
-        self._set("String", vrs, values)
+        self._set("String", vrs, self._coerced("String", vrs, values))
+
+    def _coerced(self, vtype: str, vrs: Sequence[int], values: Sequence[Any]) -> list[Any]:
+        """``values`` converted by the contract's rule; an InputError names the first bad one."""
+        convert = COERCE[vtype]
+        try:
+            return [convert(v) for v in values]
+        except ValueError:
+            for vr, v in zip(vrs, values, strict=False):
+                try:
+                    convert(v)
+                except ValueError as exc:
+                    raise InputError(str(exc), unit=self.name, variable=self._name_of(vr),
+                                     time=self.time) from None
+            raise
 
     def _get(self, vtype: str, vrs: Sequence[int]) -> list[Any]:
         key = vrs if type(vrs) is tuple else tuple(vrs)
@@ -287,31 +310,9 @@ class FMUUnit(Unit):
                 self._check_settable(var)
 
     def _check_settable(self, var: Variable) -> None:
-        if var.causality in _SETTABLE_ALWAYS:
-            return
-        if var.causality == "parameter":
-            if self.phase in (Phase.INSTANTIATED, Phase.INITIALIZATION) \
-                    or var.variability == "tunable":
-                return
-            raise InputError(f"{var.variability} parameter cannot be set after initialization",
-                             unit=self.name, variable=var.name, time=self.time)
-        if var.causality in ("local", "output") and var.variability != "constant" \
-                and self.phase in (Phase.INSTANTIATED, Phase.INITIALIZATION) \
-                and var.start is not None:
-            return  # FMI: variables with initial exact/approx (a start) take a value before init
-        raise InputError(f"a variable of causality '{var.causality}' cannot be set",
-                         unit=self.name, variable=var.name, time=self.time)
-
-    def _refuse_non_finite(self, vrs: Sequence[int], values: Sequence[float]) -> None:
-        for vr, v in zip(vrs, values, strict=True):
-            try:
-                ok = math.isfinite(float(v))
-            except (TypeError, ValueError):
-                raise InputError(f"expected a Real, got {v!r}", unit=self.name,
-                                 variable=self._name_of(vr), time=self.time) from None
-            if not ok:
-                raise InputError(f"non-finite value {v}", unit=self.name,
-                                 variable=self._name_of(vr), time=self.time)
+        reason = settable(var, self.phase in (Phase.INSTANTIATED, Phase.INITIALIZATION))
+        if reason:
+            raise InputError(reason, unit=self.name, variable=var.name, time=self.time)
 
     def _name_of(self, vr: int) -> str | None:
         var = self._by_vr.get(vr)
@@ -363,8 +364,9 @@ class FMUUnit(Unit):
         for _ in range(10_000):
             needs, terminate, next_time = b.update_discrete_states()
             if terminate:
-                raise StepError("the FMU requested to terminate the simulation",
-                                unit=self.name, time=self.time)
+                raise TerminationRequested(
+                    "the FMU asked to terminate (updateDiscreteStates: terminateSimulation)",
+                    unit=self.name, time=self.time)
             if not needs:
                 b.call("enterContinuousTimeMode")
                 return next_time
@@ -429,8 +431,9 @@ class _MEAdapter:
             return False
         enter_event, terminate = self.b.completed_integrator_step()
         if terminate:
-            raise StepError("the FMU requested to terminate the simulation",
-                            unit=self.unit.name, time=t)
+            raise TerminationRequested(
+                "the FMU asked to terminate (completedIntegratorStep: terminateSimulation)",
+                unit=self.unit.name, time=t)
         return bool(enter_event)
 
     def handle_event(self, t: float) -> tuple[np.ndarray, np.ndarray, float | None]:

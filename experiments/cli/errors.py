@@ -50,6 +50,7 @@ class ExitCode(IntEnum):
     FAILURE = 1
     BAD_INPUT = 2
     FAILED_TRIALS = 3
+    ENDED_BY_UNIT = 3  # simulate: an FMU ended the run early; what was recorded is written
     REFERENCE_MISMATCH = 4
     INTERRUPTED = 130
 
@@ -60,7 +61,8 @@ Exit status:
   1    runtime failure (validate-fmu: the FMU has findings)
   2    bad input: usage, a missing or malformed file, a bad config key,
        an unwritable output path, an unusable run directory or database
-  3    run: the batch finished but some trials failed
+  3    run: the batch finished but some trials failed;
+       simulate: a unit ended the run early (what was recorded is written)
   4    run: the reference check failed
   130  interrupted (run resumes where it stopped)"""
 """The exit statuses as a list, for the epilog of every ``--help``."""
