@@ -1,9 +1,11 @@
-"""Export a project unit as a Python FMU: FMI 2.0 CS (pythonfmu) or FMI 3.0 CS (pythonfmu3).
+"""Export a project unit as a Python FMU: FMI 2.0 CS or FMI 3.0 CS.
 
 Steps: write the unit folder (parameter file, weights, trajectory; checked by building the unit),
-generate a three-line slave script subclassing the generic slave, let the pythonfmu builder pack
-it with the folder as a project file, repair the generated modelDescription.xml
-(:mod:`fmus.model_description_repair`) and move the archive into place only when complete.
+generate a three-line slave script subclassing the generic slave, let the pythonfmu / pythonfmu3
+builder pack it with the folder as a project file, repair the generated modelDescription.xml
+(:mod:`fmus.model_description_repair`), put in the project's own binary
+(:mod:`fmus.python_runtime`; ``runtime="pythonfmu"`` keeps the builder's) and move the archive
+into place only when complete.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from typing import Any
 
 from cosim.errors import FMUExportError
 from fmus.model_description_repair import repair_model_description, rewrite_archive
+from fmus.python_runtime import RUNTIMES, install_runtime
 from fmus.registry import UNIT_FOLDER, UnitKind, build_unit, unit_kind, write_unit_folder
 from fmus.unit_host import RUNTIME_NOTE
 
@@ -32,6 +35,7 @@ from fmus.{slave_module} import {slave}
 
 class {identifier}({slave}, {base}):  # {base} among the bases: how {library} finds the class
     description = {description!r}
+    runtime = {runtime!r}
 
     def __init__(self, **kwargs):
         # A method of its own: pythonfmu 0.7 fails to instantiate a method-less slave class a
@@ -48,17 +52,22 @@ def export_python_fmu(
     params: str | Path | None = None,
     options: Mapping[str, Any] | None = None,
     repair: bool = True,
+    runtime: str = "tendon-cosim",
 ) -> Path:
     """Build the unit ``kind`` as an FMI ``fmi`` (2 or 3) Co-Simulation FMU at ``out``.
 
     ``out`` defaults to ``<model identifier>.fmu`` in the working directory; the file appears
     only once complete (nothing half-written on failure). ``weights``, ``params`` and
     ``options``: see :func:`fmus.registry.write_unit_folder`. ``repair=False`` keeps the
-    generator's modelDescription.xml as it is (to see what the repair mends).
+    generator's modelDescription.xml as it is (to see what the repair mends). ``runtime``:
+    "tendon-cosim" (the project's binary) or "pythonfmu" (the builder's, which aborts at exit;
+    kept to show that abort).
     """
     spec = unit_kind(kind)
     if fmi not in FMI_VERSIONS:
         raise FMUExportError(f"--fmi must be 2 or 3, got {fmi!r}")
+    if runtime not in RUNTIMES:
+        raise FMUExportError(f"runtime must be one of {RUNTIMES}, got {runtime!r}")
     out = Path(out) if out is not None else Path(f"{spec.model_identifier}.fmu")
     if out.suffix != ".fmu":
         raise FMUExportError(f"output file {out} must end in .fmu")
@@ -69,7 +78,8 @@ def export_python_fmu(
         folder = write_unit_folder(work / "project" / UNIT_FOLDER, kind, weights=weights,
                                    params=params, options=options)
         unit = build_unit(folder, name=kind)
-        built = _run_builder(spec, fmi, folder, work, can_get_set_state=unit.can_get_set_state,
+        built = _run_builder(spec, fmi, folder, work, runtime,
+                             can_get_set_state=unit.can_get_set_state,
                              can_handle_variable_step=unit.can_handle_variable_step)
         starts = {v.name: unit.get(v.name) for v in unit.variables
                   if v.type == "Real" and v.causality in ("input", "parameter")}
@@ -79,29 +89,31 @@ def export_python_fmu(
             rewrite_archive(built, staged, lambda xml: repair_model_description(
                 xml, unit.variables, fmi, description=description, starts=starts)
                 if repair else xml)
+            if runtime == "tendon-cosim":
+                install_runtime(staged)
             staged.replace(out)
         finally:
             staged.unlink(missing_ok=True)
     return out
 
 
-def slave_script(spec: UnitKind, fmi: int) -> str:
-    """Source of the slave script of ``spec`` for FMI ``fmi``."""
+def slave_script(spec: UnitKind, fmi: int, runtime: str = "tendon-cosim") -> str:
+    """Source of the slave script of ``spec`` for FMI ``fmi`` run by ``runtime``."""
     library, base = ("pythonfmu", "Fmi2Slave") if fmi == 2 else ("pythonfmu3", "Fmi3Slave")
     return _SCRIPT.format(
         title=f"tendon-cosim unit '{spec.name}' as an FMI {fmi}.0 Co-Simulation FMU",
         library=library, base=base, slave_module=f"slave_fmi{fmi}", slave=f"UnitSlave{fmi}",
-        identifier=spec.model_identifier,
+        identifier=spec.model_identifier, runtime=runtime,
         description=f"tendon-cosim '{spec.name}': {spec.summary}. {RUNTIME_NOTE}")
 
 
-def _module_name(spec: UnitKind, fmi: int, folder: Path) -> str:
-    """A slave module name unique to this unit folder's contents.
+def _module_name(spec: UnitKind, fmi: int, folder: Path, runtime: str) -> str:
+    """A slave module name unique to this unit folder's contents and runtime.
 
-    pythonfmu imports the slave script by module name into the process's shared ``sys.modules``;
-    FMUs whose contents differ must not find each other's module there.
+    The runtimes import the slave script by module name into the process's shared
+    ``sys.modules``; FMUs whose contents differ must not find each other's module there.
     """
-    digest = hashlib.sha256(f"{spec.name} {fmi}".encode())
+    digest = hashlib.sha256(f"{spec.name} {fmi} {runtime}".encode())
     for path in sorted(folder.rglob("*")):
         if path.is_file():
             digest.update(path.relative_to(folder).as_posix().encode())
@@ -109,14 +121,14 @@ def _module_name(spec: UnitKind, fmi: int, folder: Path) -> str:
     return f"tendon_cosim_{spec.name.replace('-', '_')}_fmi{fmi}_{digest.hexdigest()[:12]}"
 
 
-def _run_builder(spec: UnitKind, fmi: int, folder: Path, work: Path, *,
+def _run_builder(spec: UnitKind, fmi: int, folder: Path, work: Path, runtime: str, *,
                  can_get_set_state: bool, can_handle_variable_step: bool) -> Path:
     """Run the pythonfmu / pythonfmu3 builder; returns the raw FMU it wrote inside ``work``."""
     source = work / "source"
     source.mkdir()
-    module = _module_name(spec, fmi, folder)
+    module = _module_name(spec, fmi, folder, runtime)
     script = source / f"{module}.py"
-    script.write_text(slave_script(spec, fmi))
+    script.write_text(slave_script(spec, fmi, runtime))
     dest = work / "built"
     dest.mkdir()
     if fmi == 2:

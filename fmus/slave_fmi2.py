@@ -3,22 +3,13 @@
 The generated slave script of an FMU only subclasses :class:`UnitSlave2` (naming ``Fmi2Slave``
 among its bases, which is how pythonfmu finds the class) and sets the model's description.
 
-An exception raised by the unit in any call goes through to pythonfmu 0.7, which turns it into
-``fmi2Fatal`` with the exception's repr in the log (fmpy and tendon-cosim then raise). It is the
-only failure status pythonfmu 0.7 offers besides ``fmi2Discard`` ("step not completed"), which
-fmpy's simulate_fmu takes as a quiet request to stop and other masters as one to retry: a silent
-truncation or a hang. Logging through the FMU logger or taking extra references at that point
-made the heap corruption described below more frequent, so the exception passes untouched.
-
-pythonfmu 0.7's loader also releases, at each instantiation, one reference to the slave
-module's globals that it never took (``Py_DECREF`` of the borrowed ``PyModule_GetDict``);
-:func:`_balance_loader_release` takes it back (never released: a leak of one reference).
-
-Known problem, not mended: a process that used these Python FMUs may abort at interpreter exit
-with "corrupted double-linked list" (glibc, found in the exit handler of scipy's bundled
-libgfortran; the damage is done earlier, by code not yet identified). Seen most with FMI 2 FMUs
-that are the first to import numba in the process, less when the host imported numba before,
-rarely with FMI 3 FMUs; never with the native units alone.
+``runtime`` (set by the script) names the binary that drives the slave. With the project's
+runtime (:mod:`fmus.python_runtime`) an exception raised by the unit in any call is logged with
+its type and message and the call returns ``fmi2Error`` (the importer may reset or free the
+instance). With pythonfmu 0.7's own binary (``runtime = "pythonfmu"``) it becomes ``fmi2Fatal``,
+and that loader also releases, at each instantiation, one reference to the slave module's
+globals that it never took (``Py_DECREF`` of the borrowed ``PyModule_GetDict``):
+:func:`_balance_loader_release` takes it back for that runtime only.
 """
 
 from __future__ import annotations
@@ -41,10 +32,12 @@ class UnitSlave2(Fmi2Slave):
     """A project unit (kind and files from ``resources/tendon_cosim_unit``) as an FMI 2 slave."""
 
     description = RUNTIME_NOTE
+    runtime = "tendon-cosim"
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
-        _balance_loader_release(type(self).__module__)
+        if self.runtime == "pythonfmu":
+            _balance_loader_release(type(self).__module__)
         self.host = UnitHost(self.resources, self.instance_name)
         unit = self.host.unit
         for var in self.host.variables:
@@ -62,7 +55,7 @@ class UnitSlave2(Fmi2Slave):
         self.host.exit_initialization_mode()
 
     def do_step(self, current_time: float, step_size: float) -> bool:
-        self.host.do_step(current_time, step_size)  # an exception becomes fmi2Fatal (see above)
+        self.host.do_step(current_time, step_size)  # an exception: see the module docstring
         return True
 
     def terminate(self) -> None:
@@ -106,19 +99,6 @@ def _balance_loader_release(module_name: str) -> None:
     module = sys.modules.get(module_name)
     if module is not None:  # the builder's own instance comes from an unregistered module
         ctypes.pythonapi.Py_IncRef(ctypes.py_object(vars(module)))
-
-
-def _balance_loader_release(module_name: str) -> None:
-    """Take the reference to the slave module's globals that pythonfmu's loader releases."""
-    module = sys.modules.get(module_name)
-    if module is not None:  # the builder's own instance comes from an unregistered module
-        ctypes.pythonapi.Py_IncRef(ctypes.py_object(vars(module)))
-
-
-def _outlive_release(slave: UnitSlave2) -> None:
-    """Take one reference to each object pythonfmu releases after an exception (see above)."""
-    for obj in (slave, type(slave), slave.log_queue):
-        ctypes.pythonapi.Py_IncRef(ctypes.py_object(obj))
 
 
 def _scalar(var: Variable, get: Callable[[str], Any], set_: Callable[[str, Any], None]) -> Any:

@@ -1,9 +1,10 @@
 """The generic pythonfmu3 (FMI 3.0 Co-Simulation) slave: one project unit behind the FMI 3 calls.
 
 The generated slave script only subclasses :class:`UnitSlave3` (naming ``Fmi3Slave`` among its
-bases, which is how pythonfmu3 finds the class). An exception raised by the unit inside
+bases, which is how the runtimes find the class). An exception raised by the unit inside
 ``do_step`` is logged with status Error and the step returns ``fmi3Error`` (the instance may then
-be reset or freed, as FMI 3 allows); exceptions in other calls become ``fmi3Fatal`` (pythonfmu3).
+be reset or freed, as FMI 3 allows); exceptions in other calls become ``fmi3Error`` with the
+project's runtime (:mod:`fmus.python_runtime`), ``fmi3Fatal`` with pythonfmu3's own binary.
 Integers are ``Int64`` so that 32-bit unsigned trial seeds fit. The independent variable ``time``
 comes after the unit's variables, so the FMU's value references are the unit's.
 """
@@ -28,6 +29,7 @@ class UnitSlave3(Fmi3Slave):
     """A project unit (kind and files from ``resources/tendon_cosim_unit``) as an FMI 3 slave."""
 
     description = RUNTIME_NOTE
+    runtime = "tendon-cosim"  # set by the script; both runtimes drive this class alike
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)

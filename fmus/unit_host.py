@@ -17,7 +17,8 @@ from cosim.variables import Variable
 from fmus.registry import UNIT_FOLDER, build_unit
 
 RUNTIME_NOTE = ("Python FMU: needs, at run time, a Python 3.11 with tendon-cosim and its "
-                "dependencies installed (pythonfmu runs the unit in that interpreter).")
+                "dependencies installed (the FMU's binary runs the unit in the host's Python "
+                "or, in a host without one, in that Python's libpython).")
 
 
 class UnitHost:
