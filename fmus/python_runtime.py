@@ -98,12 +98,14 @@ def compile_wrapper(fmi: int, guid: str, binary: Path) -> Path:
 
 
 def install_runtime(fmu: Path) -> Path:
-    """Replace the binaries (and any sources) of the Python FMU ``fmu`` by this runtime, in
-    place (written next to it, then moved over it)."""
+    """Replace the x86_64 Linux binary of the Python FMU ``fmu`` by this runtime, in place
+    (written next to it, then moved over it). The generator's sources (of its own binary) go;
+    its binaries for other platforms (Windows) stay as it wrote them."""
     if platform.system() != "Linux" or platform.machine() != "x86_64":
         raise FMUExportError(f"the Python-FMU runtime builds for x86_64 Linux only, not "
                              f"{platform.machine()} {platform.system()}")
     fmi, identifier, guid = _identity(fmu)
+    ours = f"binaries/{PLATFORM_FOLDERS[fmi]}/{identifier}.so"
     staged = fmu.with_name(f".{fmu.name}.runtime")
     with tempfile.TemporaryDirectory(prefix="python_runtime_") as tmp:
         binary = compile_wrapper(fmi, guid, Path(tmp) / f"{identifier}.so")
@@ -111,9 +113,9 @@ def install_runtime(fmu: Path) -> Path:
             with zipfile.ZipFile(fmu) as zin, \
                     zipfile.ZipFile(staged, "w", zipfile.ZIP_DEFLATED) as zout:
                 for info in zin.infolist():
-                    if not info.filename.startswith(("binaries/", "sources/")):
+                    if info.filename != ours and not info.filename.startswith("sources/"):
                         zout.writestr(info, zin.read(info), compress_type=zipfile.ZIP_DEFLATED)
-                zout.write(binary, f"binaries/{PLATFORM_FOLDERS[fmi]}/{identifier}.so")
+                zout.write(binary, ours)
             staged.replace(fmu)
         finally:
             staged.unlink(missing_ok=True)

@@ -1,9 +1,10 @@
 """Which tools take which exported FMUs: every unit kind as Python and native FMUs, each tried in
 tendon-cosim's validator, FMPy's validator, FMPy's simulator, libcosim and the project's master.
 
-``python -m fmus.tool_matrix --out DIR [--json]`` exports the FMUs into DIR, runs each tool on
-each FMU in its own process (a crash is reported, not inherited), prints one line per FMU and,
-with ``--json``, the whole matrix as one JSON object on the last line.
+``python -m fmus.tool_matrix [--out DIR] [--json]`` exports the FMUs into DIR (default: a
+temporary folder, removed afterwards), runs each tool on each FMU in its own process (a crash,
+including an abort at the child's exit, is reported, not inherited), prints one line per FMU
+and, with ``--json``, the whole matrix as one JSON object on the last line.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import argparse
 import json
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -68,14 +70,13 @@ result = f"ok: {len(rec)} samples of {len(unit.outputs())} outputs"
 }
 
 _WRAPPER = """
-import os, sys, json
+import sys, json
 path, STOP, STEP = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
 try:
 {body}
 except BaseException as exc:
     result = f"error: {{type(exc).__name__}}: {{str(exc).splitlines()[0] if str(exc) else ''}}"
 print(json.dumps(result), flush=True)
-os._exit(0)
 """
 
 
@@ -133,12 +134,24 @@ def export_all(folder: Path) -> dict[str, Path]:
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, required=True, help="folder for the FMUs")
+    parser.add_argument("--out", type=Path, default=None,
+                        help="folder for the FMUs (default: a temporary one, removed after)")
     parser.add_argument("--json", action="store_true", help="JSON matrix on the last line")
     args = parser.parse_args(argv)
+    if args.out is not None:
+        matrix = run_matrix(args.out)
+    else:
+        with tempfile.TemporaryDirectory(prefix="tool_matrix_") as tmp:
+            matrix = run_matrix(Path(tmp))
+    if args.json:
+        print(json.dumps(matrix))
+
+
+def run_matrix(folder: Path) -> dict[str, dict[str, str]]:
+    """Export every FMU into ``folder`` and probe each with every tool (one line per FMU)."""
     from tqdm import tqdm
 
-    fmus = export_all(args.out)
+    fmus = export_all(folder)
     matrix: dict[str, dict[str, str]] = {}
     with tqdm(total=len(fmus) * len(TOOLS), desc="tools x FMUs") as bar:
         for label, path in fmus.items():
@@ -147,8 +160,7 @@ def main(argv: list[str] | None = None) -> None:
                 matrix[label][tool] = probe(tool, path)
                 bar.update()
             tqdm.write(f"{label}: " + "; ".join(f"{t}: {r}" for t, r in matrix[label].items()))
-    if args.json:
-        print(json.dumps(matrix))
+    return matrix
 
 
 if __name__ == "__main__":

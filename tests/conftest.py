@@ -2,33 +2,11 @@
 
 from __future__ import annotations
 
-import os
-import sys
 from pathlib import Path
 
 import pytest
 
 from tests.fmu_builders import build_c_fmi2_me, build_casadi_me, build_pythonfmu
-
-_EXIT_STATUS: list[int] = []
-
-
-def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
-    _EXIT_STATUS.append(int(exitstatus))
-
-
-@pytest.hookimpl(trylast=True)
-def pytest_unconfigure(config: pytest.Config) -> None:
-    """End the test process with pytest's own exit status once everything is reported, without
-    the interpreter teardown: a process that loaded the plant's Python FMU with another Python FMU
-    sometimes aborts there ("corrupted double-linked list", exit 134, in libGLX/libgfortran exit
-    handlers; see the README's known problem), which would turn a passing suite into a failure.
-    A failing suite still exits non-zero: the status is pytest's."""
-    if _EXIT_STATUS:
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os._exit(_EXIT_STATUS[-1])
-
 
 # Declared direct feedthrough (output -> inputs); pythonfmu alone would leave it undeclared.
 GAIN_DEPENDENCIES = {"y": ["u"]}

@@ -27,6 +27,8 @@ import zipfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
+from fmus.python_runtime import install_runtime
+
 # -- slave scripts: one body per model, written for both pythonfmu generations ----------------
 
 _HEADER = {
@@ -243,7 +245,7 @@ def build_pythonfmu(
     script.unlink()
     if dependencies is not None:
         rewrite_model_description(fmu, lambda xml: _declare_dependencies(xml, dependencies))
-    return fmu
+    return install_runtime(fmu)  # the project's binary: pythonfmu's aborts at process exit
 
 
 # -- CasADi DaeBuilder: FMI 3.0 Model Exchange ---------------------------------------------------

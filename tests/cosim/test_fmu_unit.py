@@ -310,8 +310,8 @@ def test_a_failing_step_raises_step_error_naming_unit_and_time(fixture: str,
         with pytest.raises(StepError) as info:
             for i in range(10):
                 unit.do_step(i * 0.01, 0.01)
-        with pytest.raises(UnitError, match="Fatal"):  # FMI forbids any call after Fatal
-            unit.reset()
+        assert "Error" in str(info.value)  # not Fatal: the instance can be reset
+        unit.reset()
     assert info.value.unit == "faulty" and info.value.time == pytest.approx(0.05)
     assert "DoStep" in str(info.value) and "deliberate failure" in str(info.value)
 

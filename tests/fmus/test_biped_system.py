@@ -120,7 +120,7 @@ def test_fmpy_driven_jacobi_loop_reproduces_the_native_run(biped_fmus, native_ru
 
 
 _FMPY_SSP = textwrap.dedent("""
-    import json, os, sys
+    import json, sys
     from fmpy.ssp.simulation import simulate_ssp
     from fmpy.ssp.ssd import ParameterSet, read_ssd, read_ssv
     path, stop, step, outputs = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), sys.argv[4:]
@@ -132,7 +132,6 @@ _FMPY_SSP = textwrap.dedent("""
             params.parameters.append(p)
     res = simulate_ssp(path, stop_time=stop, step_size=step, parameter_set=params)
     print(json.dumps({o: res[o].tolist() for o in outputs}), flush=True)
-    os._exit(0)  # FMPy 0.3.32 + two pythonfmu FMUs can abort at interpreter teardown (reported)
 """)
 
 

@@ -271,7 +271,7 @@ def test_exception_inside_a_step_is_a_step_error_naming_the_unit(python_fmus, ma
             drive_to_failure(fmu)
     assert info.value.time == pytest.approx(4 * H)
     assert "non-finite motor state of motor l1" in str(info.value)
-    assert ("Error" if fmi == 3 else "Fatal") in str(info.value)
+    assert "Error" in str(info.value) and "Fatal" not in str(info.value)
 
 
 _FMPY_FAILURE = textwrap.dedent("""
@@ -292,15 +292,14 @@ _FMPY_FAILURE = textwrap.dedent("""
 
 @pytest.mark.parametrize("fmi", (2, 3))
 def test_exception_inside_a_step_makes_fmpy_raise_without_hanging(python_fmus, fmi):
-    """In a fresh interpreter, so that a hang would show as the timeout. Only the printed outcome
-    is checked: pythonfmu 0.7's FMI 2 binary may abort at interpreter exit after the FMU was the
-    first to import numba (see fmus/slave_fmi2.py), which is not what this test is about."""
+    """In a fresh interpreter, so that a hang would show as the timeout; the step fails with
+    Error (not Fatal) and the process still exits cleanly."""
     path = str(python_fmus["tendon-motor", fmi])
     done = subprocess.run([sys.executable, "-c", _FMPY_FAILURE, path], capture_output=True,
                           text=True, timeout=120)
-    status = "4 (fatal)" if fmi == 2 else "3 (error)"
-    assert f"RAISED FMICallException fmi{fmi}DoStep failed with status {status}" in done.stdout, \
-        done.stdout + done.stderr
+    expected = f"RAISED FMICallException fmi{fmi}DoStep failed with status 3 (error)"
+    assert expected in done.stdout, done.stdout + done.stderr
+    assert done.returncode == 0, done.stderr[-2000:]
 
 
 # -- fmpy as the importer -----------------------------------------------------------------------
