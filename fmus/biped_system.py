@@ -71,9 +71,11 @@ def native_biped_system(kind: str = "naive", seed: int = 0, hip_height: float = 
 
 
 def export_biped_fmus(folder: str | Path, kind: str = "naive", fmi: int = 2,
-                      weights: Mapping[str, str | Path] | None = None) -> dict[str, Path]:
+                      weights: Mapping[str, str | Path] | None = None,
+                      runtime: str = "tendon-cosim") -> dict[str, Path]:
     """The controller and the plant as Python FMUs in ``folder`` (unit name -> file);
-    ``tracking`` needs ``weights={"l": map file, "r": map file}``."""
+    ``tracking`` needs ``weights={"l": map file, "r": map file}``; ``runtime``: see
+    :func:`fmus.python_export.export_python_fmu`."""
     from fmus.python_export import export_python_fmu
 
     controller = controller_name(kind)
@@ -81,8 +83,9 @@ def export_biped_fmus(folder: str | Path, kind: str = "naive", fmi: int = 2,
     folder.mkdir(parents=True, exist_ok=True)
     unit_kind = "tracking" if kind == "tracking" else f"babbling-{kind}"
     return {controller: export_python_fmu(unit_kind, fmi, folder / f"{controller}_{kind}.fmu",
-                                          weights=dict(weights) if weights else None),
-            "plant": export_python_fmu("plant", fmi, folder / "plant.fmu")}
+                                          weights=dict(weights) if weights else None,
+                                          runtime=runtime),
+            "plant": export_python_fmu("plant", fmi, folder / "plant.fmu", runtime=runtime)}
 
 
 def unit_from_fmu(fmu: str | Path, name: str) -> Unit:

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 TOOLS = ("cosim-validate", "fmpy-validate", "fmpy-simulate", "libcosim", "master")
+SSP_TOOLS = ("master-ssp", "fmpy-ssp", "libcosim-ssp")  # master-ssp: `tendon-cosim simulate`
 STOP, STEP = 0.1, 0.005  # s
 
 _PROBES = {
@@ -69,6 +70,28 @@ result = f"ok: {len(rec)} samples of {len(unit.outputs())} outputs"
 """,
 }
 
+_PROBES |= {
+    "fmpy-ssp": """
+from fmpy.ssp.simulation import simulate_ssp
+res = simulate_ssp(path, stop_time=STOP, step_size=STEP)
+result = f"ok: {len(res)} samples"
+""",
+    "libcosim-ssp": """
+from libcosimpy.CosimExecution import CosimExecution
+from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+import libcosimpy.CosimExecution as lce
+log_output_level(CosimLogLevel.ERROR)
+ex = CosimExecution.from_ssp_file(path)
+if not ex.simulate_until(int(STOP * 1e9)):
+    raise RuntimeError("simulation failed: " + lce.get_last_error_message())
+result = f"ok: ran {STOP} s"
+""",
+}
+
+# What the installed ``tendon-cosim`` console script runs (this interpreter, this checkout).
+_CONSOLE_SCRIPT = ("import sys; from experiments.cli import main; sys.argv[0] = 'tendon-cosim'; "
+                   "sys.exit(main())")
+
 _WRAPPER = """
 import sys, json
 path, STOP, STEP = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
@@ -82,19 +105,43 @@ print(json.dumps(result), flush=True)
 
 def probe(tool: str, fmu: Path, timeout: float = 300.0) -> str:
     """What ``tool`` reports on ``fmu`` (run in a child process)."""
+    return run_probe(tool, fmu, timeout)[1]
+
+
+def run_probe(tool: str, path: Path, timeout: float = 300.0) -> tuple[int | None, str]:
+    """(exit status of the child, what it reports) for ``tool`` (of TOOLS or SSP_TOOLS) on the
+    FMU or SSP ``path``; the status is None when the child gave no answer within ``timeout``."""
+    if tool == "master-ssp":
+        return _cli_simulate(path, timeout)
     body = "\n".join("    " + line for line in _PROBES[tool].strip().splitlines())
     try:
-        done = subprocess.run([sys.executable, "-c", _WRAPPER.format(body=body), str(fmu),
+        done = subprocess.run([sys.executable, "-c", _WRAPPER.format(body=body), str(path),
                                str(STOP), str(STEP)], capture_output=True, text=True,
                               timeout=timeout)
     except subprocess.TimeoutExpired:
-        return f"error: no answer within {timeout:g} s"
+        return None, f"error: no answer within {timeout:g} s"
     lines = done.stdout.strip().splitlines()
     if done.returncode != 0 or not lines:
         tail = done.stderr.strip().splitlines()[-1:] or ["no output"]
-        note = " (libcosim runs FMI 1.0/2.0 only)" if tool == "libcosim" and _fmi3(fmu) else ""
-        return f"crash: exit {done.returncode}: {tail[0]}{note}"
-    return json.loads(lines[-1])
+        note = (" (libcosim runs FMI 1.0/2.0 only)"
+                if tool == "libcosim" and path.suffix == ".fmu" and _fmi3(path) else "")
+        return done.returncode, f"crash: exit {done.returncode}: {tail[0]}{note}"
+    return done.returncode, json.loads(lines[-1])
+
+
+def _cli_simulate(ssp: Path, timeout: float) -> tuple[int | None, str]:
+    """``tendon-cosim simulate`` (the project's CLI and master) on ``ssp``, in a child."""
+    with tempfile.TemporaryDirectory(prefix="cli_simulate_") as tmp:
+        cmd = [sys.executable, "-c", _CONSOLE_SCRIPT, "simulate", str(ssp), "--stop-time",
+               str(STOP), "--out", str(Path(tmp) / "out.csv")]
+        try:
+            done = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+        except subprocess.TimeoutExpired:
+            return None, f"error: no answer within {timeout:g} s"
+    if done.returncode != 0:
+        tail = done.stderr.strip().splitlines()[-1:] or ["no output"]
+        return done.returncode, f"crash: exit {done.returncode}: {tail[0]}"
+    return 0, "ok: " + done.stdout.strip().splitlines()[-1]
 
 
 def _fmi3(fmu: Path) -> bool:
@@ -103,12 +150,9 @@ def _fmi3(fmu: Path) -> bool:
     return fmpy.read_model_description(str(fmu), validate=False).fmiVersion.startswith("3")
 
 
-def export_all(folder: Path) -> dict[str, Path]:
-    """Every exportable unit as Python FMUs (FMI 2, 3) and the native ones (FMI 2 CS, 3 ME)."""
+def train_maps(folder: Path) -> dict[str, Path]:
+    """Small inverse maps of legs l and r (5 Adam epochs on a smooth law), saved in ``folder``."""
     from controllers.inverse_map import TrainingOptions, train_inverse_map
-    from fmus.native import NATIVE_UNITS, export_native
-    from fmus.python_export import export_python_fmu
-    from fmus.registry import KINDS
 
     folder.mkdir(parents=True, exist_ok=True)
     maps = {}
@@ -118,12 +162,31 @@ def export_all(folder: Path) -> dict[str, Path]:
         y = 127.5 * (1.0 + np.tanh(0.5 * x[:, :3] @ rng.normal(size=(3, 3))))
         maps[leg] = train_inverse_map(x, y, TrainingOptions(max_epochs=5), seed=seed).map.save(
             folder / f"map_{leg}.npz")
+    return maps
+
+
+def export_python_fmus(folder: Path, maps: dict[str, Path], runtime: str = "tendon-cosim",
+                       fmi: tuple[int, ...] = (2, 3)) -> dict[str, Path]:
+    """Every exportable unit kind as a Python FMU of each FMI version in ``fmi``."""
+    from fmus.python_export import export_python_fmu
+    from fmus.registry import KINDS
+
     out = {}
     for kind in KINDS:
         weights = maps["l"] if kind == "inverse-map" else maps if kind == "tracking" else None
-        for fmi in (2, 3):
-            out[f"python {kind} fmi{fmi}"] = export_python_fmu(
-                kind, fmi, folder / f"py_{kind}_{fmi}.fmu", weights=weights)
+        for version in fmi:
+            out[f"python {kind} fmi{version}"] = export_python_fmu(
+                kind, version, folder / f"py_{kind}_{version}.fmu", weights=weights,
+                runtime=runtime)
+    return out
+
+
+def export_all(folder: Path) -> dict[str, Path]:
+    """Every exportable unit as Python FMUs (FMI 2, 3) and the native ones (FMI 2 CS, 3 ME)."""
+    from fmus.native import NATIVE_UNITS, export_native
+
+    maps = train_maps(folder)
+    out = export_python_fmus(folder, maps)
     for kind in NATIVE_UNITS:
         for fmi in (2, 3):
             out[f"native {kind} fmi{fmi}"] = export_native(
