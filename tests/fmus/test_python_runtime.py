@@ -1,0 +1,262 @@
+"""The project's Python-FMU runtime: a C host without libpython runs an exported FMU, fresh
+processes that ran Python FMUs (FMPy, libcosim, the master; single FMUs and the biped SSP) exit
+0, many instances live and die in one process, the start time arrives, a failing step is Error
+and the instance resets; the builders' own runtime still aborts at exit (regression)."""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+import textwrap
+import zipfile
+from pathlib import Path
+
+import fmpy
+import numpy as np
+import pytest
+
+from fmus.biped_system import export_biped_fmus, export_biped_ssp
+from fmus.python_export import export_python_fmu
+from fmus.python_runtime import PLATFORM_FOLDERS, config_header, install_runtime
+from fmus.registry import KINDS
+from fmus.tool_matrix import SSP_TOOLS, run_probe
+
+ROOT = Path(__file__).resolve().parents[2]
+HOST_SOURCE = Path(__file__).parent / "data" / "fmi2_host.c"
+H = 0.005  # s
+HOSTS = {"fmpy": "fmpy-simulate", "libcosim": "libcosim", "master": "master"}
+SSP_RUNS = 3  # fresh runs of the biped SSP per host
+
+
+def child_env() -> dict[str, str]:
+    """The environment of a child: this checkout first on the path, nothing preloaded."""
+    env = {k: v for k, v in os.environ.items() if k != "LD_PRELOAD"}
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), *filter(None, [env.get("PYTHONPATH")])])
+    return env
+
+
+def extract(fmu: Path, folder: Path) -> Path:
+    with zipfile.ZipFile(fmu) as z:
+        z.extractall(folder)
+    return folder
+
+
+@pytest.fixture(scope="module")
+def c_host(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The C importer, compiled with cc and linked against nothing but libc and libdl."""
+    cc = shutil.which("cc") or shutil.which("gcc")
+    if cc is None:
+        pytest.skip("no C compiler")
+    out = tmp_path_factory.mktemp("c_host") / "fmi2_host"
+    headers = Path(fmpy.__file__).parent / "c-code"
+    subprocess.run([cc, "-std=c99", "-O1", f"-I{headers}", str(HOST_SOURCE), "-o", str(out),
+                    "-ldl"], check=True, capture_output=True)
+    return out
+
+
+# -- a C host -----------------------------------------------------------------------------------
+
+def test_a_c_host_without_libpython_runs_an_exported_python_fmu(python_fmus, c_host, tmp_path):
+    from controllers.babbling import BabblingUnit
+
+    fmu = python_fmus["babbling-natural", 2]
+    folder = extract(fmu, tmp_path / "fmu")
+    md = fmpy.read_model_description(str(fmu))
+    vr = next(v.valueReference for v in md.modelVariables if v.name == "pwm_l2")
+    binary = folder / "binaries" / "linux64" / "TendonCosimBabblingNatural.so"
+    steps = 40
+    done = subprocess.run([str(c_host), str(binary), md.guid, (folder / "resources").as_uri(),
+                           str(steps), str(vr), "3"], capture_output=True, text=True,
+                          env=child_env(), timeout=300, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr[-2000:]
+    native = BabblingUnit("babbler", kind="natural")
+    native.enter_initialization_mode(0.0)
+    native.exit_initialization_mode()
+    for k in range(steps):
+        native.do_step(k * H, H)
+    assert [float(x) for x in done.stdout.split()] == [native.get("pwm_l2")] * 3
+    linked = subprocess.run(["ldd", str(c_host)], capture_output=True, text=True).stdout
+    assert "libpython" not in linked
+
+
+def test_the_runtime_binary_needs_no_libpython_and_no_cxx_runtime(python_fmus, tmp_path):
+    for fmi in (2, 3):
+        folder = extract(python_fmus["inverse-map", fmi], tmp_path / f"fmi{fmi}")
+        (binary,) = (folder / "binaries" / PLATFORM_FOLDERS[fmi]).glob("*.so")
+        dynamic = subprocess.run(["readelf", "-d", str(binary)], capture_output=True,
+                                 text=True, check=True).stdout
+        needed = re.findall(r"\(NEEDED\)\s+Shared library: \[(.+?)\]", dynamic)
+        assert not [n for n in needed if "python" in n or "stdc++" in n], needed
+
+
+def test_the_runtime_records_this_pythons_libpython_first():
+    header = config_header(2, "{guid}")
+    assert f'"{sys.executable}"' in header and '"fmus.python_fmu_entry"' in header
+    first = re.search(r"#define LIBPYTHON_CANDIDATES \{\"(.+?)\"", header).group(1)
+    assert "libpython3" in first
+
+
+# -- fresh processes exit 0 -------------------------------------------------------------------
+
+CASES = [(host, kind, fmi) for host in HOSTS for kind in KINDS for fmi in (2, 3)
+         if not (host == "libcosim" and fmi == 3)]  # libcosim runs FMI 1.0/2.0 only
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("host", "kind", "fmi"), CASES,
+                         ids=[f"{h}-{k}-fmi{f}" for h, k, f in CASES])
+def test_a_fresh_process_that_ran_a_python_fmu_exits_0(python_fmus, host, kind, fmi):
+    status, said = run_probe(HOSTS[host], python_fmus[kind, fmi])
+    assert (status, said[:3]) == (0, "ok:"), said
+
+
+@pytest.fixture(scope="module")
+def biped_ssp(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    folder = tmp_path_factory.mktemp("biped")
+    return export_biped_ssp(folder / "biped.ssp", export_biped_fmus(folder), seed=3,
+                            stop_time=0.1)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("tool", SSP_TOOLS)
+def test_fresh_processes_that_ran_the_biped_ssp_exit_0(biped_ssp, tool):
+    outcomes = [run_probe(tool, biped_ssp) for _ in range(SSP_RUNS)]
+    assert [o[0] for o in outcomes] == [0] * SSP_RUNS, outcomes
+    assert all(o[1].startswith("ok:") for o in outcomes), outcomes
+
+
+_MANY = textwrap.dedent("""
+    import sys
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+    from fmpy.fmi3 import FMU3Slave
+    path, fmi, n = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+    md = read_model_description(path)
+    folder = extract(path)
+    cls = FMU2Slave if fmi == 2 else FMU3Slave
+    vr = next(v.valueReference for v in md.modelVariables if v.name == "pwm_r3")
+    seen = set()
+    for i in range(n):
+        fmu = cls(guid=md.guid, unzipDirectory=folder, instanceName=f"i{i}",
+                  modelIdentifier=md.coSimulation.modelIdentifier)
+        fmu.instantiate()
+        if fmi == 2:
+            fmu.setupExperiment(startTime=0.0)
+            fmu.enterInitializationMode()
+        else:
+            fmu.enterInitializationMode(startTime=0.0)
+        fmu.exitInitializationMode()
+        for k in range(5):
+            fmu.doStep(k * 0.005, 0.005)
+        seen.add((fmu.getReal if fmi == 2 else fmu.getFloat64)([vr])[0])
+        fmu.terminate()
+        fmu.freeInstance()
+    print(len(seen), flush=True)
+""")
+
+
+@pytest.mark.parametrize("fmi", (2, 3))
+def test_many_instances_live_and_die_in_one_process_that_then_exits_0(python_fmus, fmi):
+    done = subprocess.run([sys.executable, "-c", _MANY, str(python_fmus["babbling-naive", fmi]),
+                           str(fmi), "60"], capture_output=True, text=True, timeout=300,
+                          env=child_env())
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.split() == ["1"]  # every instance ran the same seeded babbling
+
+
+# -- the calls themselves -----------------------------------------------------------------------
+
+def fmpy_slave(fmu: Path, fmi: int, name: str = "unit", **kwargs):
+    from fmpy.fmi2 import FMU2Slave
+    from fmpy.fmi3 import FMU3Slave
+
+    md = fmpy.read_model_description(str(fmu))
+    slave = (FMU2Slave if fmi == 2 else FMU3Slave)(
+        guid=kwargs.pop("guid", md.guid), unzipDirectory=fmpy.extract(str(fmu)),
+        instanceName=name, modelIdentifier=md.coSimulation.modelIdentifier, **kwargs)
+    return slave, {v.name: v.valueReference for v in md.modelVariables}
+
+
+def test_fmi3_passes_the_start_time_to_the_unit(python_fmus):
+    slave, refs = fmpy_slave(python_fmus["babbling-natural", 3], 3)
+    slave.instantiate()
+    try:
+        slave.enterInitializationMode(startTime=1.5)
+        slave.exitInitializationMode()
+        assert slave.getFloat64([refs["time"]]) == [1.5]
+        slave.doStep(1.5, H)
+        assert slave.getFloat64([refs["time"]]) == [1.5 + H]
+    finally:
+        slave.terminate()
+        slave.freeInstance()
+
+
+@pytest.mark.parametrize("fmi", (2, 3))
+def test_a_failing_step_is_an_error_and_the_instance_resets_and_runs_again(python_fmus, fmi):
+    from fmpy.fmi1 import FMICallException
+
+    slave, refs = fmpy_slave(python_fmus["tendon-motor", fmi], fmi)
+    set_real = slave.setReal if fmi == 2 else slave.setFloat64
+    get_real = slave.getReal if fmi == 2 else slave.getFloat64
+    slave.instantiate()
+
+    def start() -> None:
+        if fmi == 2:
+            slave.setupExperiment(startTime=0.0)
+            slave.enterInitializationMode()
+        else:
+            slave.enterInitializationMode(startTime=0.0)
+        slave.exitInitializationMode()
+
+    try:
+        start()
+        set_real([refs["excursion_l1"], refs["excursion_rate_l1"]], [-1e306, -1e306])
+        with pytest.raises(FMICallException) as info:
+            slave.doStep(0.0, H)
+        assert info.value.status == 3  # Error, not Fatal
+        slave.reset()
+        start()
+        for k in range(3):
+            slave.doStep(k * H, H)
+        assert np.isfinite(get_real([refs["tension_l1"]])[0])
+    finally:
+        slave.terminate()
+        slave.freeInstance()
+
+
+def test_an_fmu_refuses_an_instantiation_with_another_guid(python_fmus):
+    slave, _ = fmpy_slave(python_fmus["babbling-naive", 2], 2, guid="{not-this-one}")
+    with pytest.raises(Exception, match="Failed to instantiate"):
+        slave.instantiate()
+
+
+def test_install_runtime_replaces_the_linux_binary_and_the_generators_sources(tmp_path):
+    fmu = export_python_fmu("babbling-naive", 3, tmp_path / "b.fmu", runtime="pythonfmu")
+    with zipfile.ZipFile(fmu) as z:
+        before = {n: z.getinfo(n).file_size for n in z.namelist()}
+    install_runtime(fmu)
+    with zipfile.ZipFile(fmu) as z:
+        after = {n: z.getinfo(n).file_size for n in z.namelist()}
+    binary = "binaries/x86_64-linux/TendonCosimBabblingNaive.so"
+    assert after[binary] != before[binary]
+    assert not [n for n in after if n.startswith("sources/")]
+    assert {n for n in before if not n.startswith("sources/")} == set(after)
+    assert fmpy.validation.validate_fmu(str(fmu)) == []
+
+
+# -- the builders' own runtime: the abort this runtime exists for ---------------------------------
+
+OLD_RUNS = 12
+
+
+@pytest.mark.slow
+def test_the_pythonfmu_runtime_still_aborts_at_exit_in_fresh_runs(biped_ssp, tmp_path):
+    """The builders' binaries, same system: glibc aborts at exit (134) in at least one run."""
+    folder = tmp_path / "old"
+    old = export_biped_ssp(folder / "biped.ssp", export_biped_fmus(folder, runtime="pythonfmu"),
+                           seed=3, stop_time=0.1)
+    statuses = [run_probe("fmpy-ssp", old)[0] for _ in range(OLD_RUNS)]
+    assert 134 in statuses, statuses
