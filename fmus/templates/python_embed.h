@@ -98,8 +98,6 @@ static int py_resolve(void* lib) {
   PySymbol symbols[] = {
       {"Py_IsInitialized", (void**)&py.IsInitialized},
       {"Py_InitializeEx", (void**)&py.InitializeEx},
-      {"Py_SetProgramName", (void**)&py.SetProgramName},
-      {"Py_DecodeLocale", (void**)&py.DecodeLocale},
       {"PyEval_SaveThread", (void**)&py.SaveThread},
       {"PyGILState_Ensure", (void**)&py.GILEnsure},
       {"PyGILState_Release", (void**)&py.GILRelease},
@@ -134,6 +132,9 @@ static int py_resolve(void* lib) {
       {"_Py_NoneStruct", (void**)&py.None},
   };
   size_t i;
+  /* Needed only to initialise Python ourselves, and gone from newer CPythons: optional. */
+  py.SetProgramName = (void (*)(const wchar_t*))dlsym(lib, "Py_SetProgramName");
+  py.DecodeLocale = (wchar_t * (*)(const char*, size_t*)) dlsym(lib, "Py_DecodeLocale");
   for (i = 0; i < sizeof(symbols) / sizeof(symbols[0]); ++i) {
     *symbols[i].slot = dlsym(lib, symbols[i].name);
     if (!*symbols[i].slot) {
@@ -217,7 +218,9 @@ static void py_load_once(void) {
     /* The exporting interpreter's executable as program name: Python then finds its prefix and
      * site-packages (a virtual environment's too) as that interpreter does. The decoded string
      * stays allocated: Python keeps the pointer. */
-    wchar_t* program = PYTHON_EXECUTABLE[0] ? py.DecodeLocale(PYTHON_EXECUTABLE, NULL) : NULL;
+    wchar_t* program = PYTHON_EXECUTABLE[0] && py.DecodeLocale && py.SetProgramName
+                           ? py.DecodeLocale(PYTHON_EXECUTABLE, NULL)
+                           : NULL;
     if (program) py.SetProgramName(program);
     py.InitializeEx(0); /* 0: leave the host's signal handlers alone */
     py.SaveThread();    /* release the GIL taken by initialisation; calls take it per call */
