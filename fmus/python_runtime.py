@@ -2,21 +2,23 @@
 
 pythonfmu / pythonfmu3 still write the FMU (their builders generate modelDescription.xml from the
 slave class and bundle their Python package in ``resources/``); :func:`install_runtime` then
-replaces their binaries with ours, compiled here with the system C compiler from
-``templates/python_fmi{2,3}.c`` (+ ``python_embed.h``, ``python_slave.h``). Why not theirs: their
-loader keeps a global ``std::shared_ptr`` to its interpreter state and resets it from a library
-destructor; the library is never unloaded (STB_GNU_UNIQUE), so at exit the static destructor frees
-the control block and the library destructor then writes into the freed chunk ("corrupted
-double-linked list", exit 134). Theirs also needs libpython preloaded in a C host, drops the start
-time (pythonfmu3) and can only report a failed step as Fatal (pythonfmu 0.7).
+replaces their x86_64 Linux binary with ours, compiled here with the system C compiler from
+``templates/python_fmi{2,3}.c`` (+ ``python_embed.h``, ``python_slave.h``; their Windows binary
+stays). Why not theirs: their loader keeps a global ``std::shared_ptr`` to its interpreter state
+and resets it from a library destructor; the library is never unloaded (STB_GNU_UNIQUE), so at
+exit the static destructor frees the control block and the library destructor then writes into
+the freed chunk ("corrupted double-linked list", exit 134). Theirs also needs libpython
+preloaded in a C host, drops the start time (pythonfmu3) and can only report a failed step as
+Fatal (pythonfmu 0.7).
 
 Ours: no C++ objects, no static destructors, no library destructor. It uses the Python already in
 the process, else dlopens libpython (RTLD_GLOBAL; path recorded here from sysconfig, fallbacks
 after it), initialises it only if the process has none and then never finalizes it (no Python
 code runs after other libraries' exit handlers; numpy/numba cannot initialise twice), holds the
 GIL around every call, and maps a Python exception to Error (Discard for a step not completed).
-The Python side is :mod:`fmus.python_fmu_entry`. ``runtime="pythonfmu"`` keeps the generators'
-own binaries (for the regression test that shows their abort).
+The Python side is :mod:`fmus.python_fmu_entry`; it drives any pythonfmu-style slave class, so
+the project's unit FMUs and the tests' pythonfmu models run on it alike. ``runtime="pythonfmu"``
+keeps the generators' own binaries (for the regression test that shows their abort).
 """
 
 from __future__ import annotations
