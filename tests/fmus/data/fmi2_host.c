@@ -65,6 +65,7 @@ int main(int argc, char** argv) {
         if (fmi2DoStep(c, k * 0.005, 0.005, fmi2True) != fmi2OK) return 5;
       if (fmi2GetReal(c, &vr, 1, &y) != fmi2OK) return 6;
       printf("%.17g\n", y);
+      fflush(stdout);
       if (fmi2Terminate(c) != fmi2OK) return 7;
       fmi2FreeInstance(c);
     }
