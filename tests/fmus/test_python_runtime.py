@@ -194,6 +194,31 @@ def test_fmi3_passes_the_start_time_to_the_unit(python_fmus):
         slave.freeInstance()
 
 
+def instantiate_recording(slave, fmi: int) -> list[tuple[int, str]]:
+    """Instantiate ``slave`` with a logger of its own; returns the list it appends
+    (status, message) to. Own callbacks, not FMPy's default FMI 2 logger: that one goes through
+    FMPy's process-wide varargs proxy, which another importer in this process may have pointed
+    at a callback it has freed since."""
+    from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+
+    messages: list[tuple[int, str]] = []
+    if fmi == 2:
+        def log2(env, name, status, category, message):
+            messages.append((status, message.decode()))
+
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = fmi2CallbackLoggerTYPE(log2)
+        callbacks.allocateMemory = fmpy.fmi2.fmi2CallbackAllocateMemoryTYPE(fmpy.calloc)
+        callbacks.freeMemory = fmpy.fmi2.fmi2CallbackFreeMemoryTYPE(fmpy.free)
+        slave.instantiate(callbacks=callbacks)
+    else:
+        def log3(env, status, category, message):
+            messages.append((status, message.decode()))
+
+        slave.instantiate(logMessage=log3)
+    return messages
+
+
 @pytest.mark.parametrize("fmi", (2, 3))
 def test_a_failing_step_is_an_error_and_the_instance_resets_and_runs_again(python_fmus, fmi):
     from fmpy.fmi1 import FMICallException
@@ -201,7 +226,7 @@ def test_a_failing_step_is_an_error_and_the_instance_resets_and_runs_again(pytho
     slave, refs = fmpy_slave(python_fmus["tendon-motor", fmi], fmi)
     set_real = slave.setReal if fmi == 2 else slave.setFloat64
     get_real = slave.getReal if fmi == 2 else slave.getFloat64
-    slave.instantiate()
+    messages = instantiate_recording(slave, fmi)
 
     def start() -> None:
         if fmi == 2:
@@ -217,6 +242,8 @@ def test_a_failing_step_is_an_error_and_the_instance_resets_and_runs_again(pytho
         with pytest.raises(FMICallException) as info:
             slave.doStep(0.0, H)
         assert info.value.status == 3  # Error, not Fatal
+        assert any(status == 3 and "non-finite motor state of motor l1" in text
+                   for status, text in messages), messages
         slave.reset()
         start()
         for k in range(3):
