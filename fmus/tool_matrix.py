@@ -196,7 +196,7 @@ def export_all(folder: Path) -> dict[str, Path]:
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=" ".join(__doc__.split("\n\n")[0].split()))
     parser.add_argument("--out", type=Path, default=None,
                         help="folder for the FMUs (default: a temporary one, removed after)")
     parser.add_argument("--json", action="store_true", help="JSON matrix on the last line")
