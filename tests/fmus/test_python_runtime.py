@@ -276,14 +276,13 @@ def test_install_runtime_replaces_the_linux_binary_and_the_generators_sources(tm
 
 # -- the builders' own runtime: the abort this runtime exists for ---------------------------------
 
-OLD_RUNS = 12
+OLD_RUNS = 5  # the builders' tendon-motor FMI 2 FMU aborted in 10 of 10 such runs (FMPy, master)
 
 
 @pytest.mark.slow
-def test_the_pythonfmu_runtime_still_aborts_at_exit_in_fresh_runs(biped_ssp, tmp_path):
-    """The builders' binaries, same system: glibc aborts at exit (134) in at least one run."""
-    folder = tmp_path / "old"
-    old = export_biped_ssp(folder / "biped.ssp", export_biped_fmus(folder, runtime="pythonfmu"),
-                           seed=3, stop_time=0.1)
-    statuses = [run_probe("fmpy-ssp", old)[0] for _ in range(OLD_RUNS)]
-    assert 134 in statuses, statuses
+def test_the_pythonfmu_runtime_still_aborts_at_exit_in_fresh_runs(tmp_path):
+    """The builders' own binary, in the runs above that exit 0 with the project's: glibc aborts
+    at the exit of at least one (134, "corrupted double-linked list")."""
+    old = export_python_fmu("tendon-motor", 2, tmp_path / "old.fmu", runtime="pythonfmu")
+    outcomes = [run_probe("fmpy-simulate", old) for _ in range(OLD_RUNS)]
+    assert 134 in [status for status, _ in outcomes], outcomes
