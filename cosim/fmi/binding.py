@@ -52,6 +52,46 @@ class FMICallFailed(Exception):
         super().__init__(text)
 
 
+class _LogRoutes:
+    """FMI 2 log messages routed to the sink of the instance that sent them.
+
+    fmpy's varargs-formatting proxy (``fmpy.logging.addLoggerProxy``) keeps ONE process-wide
+    pointer to the logger it forwards to, the one registered last, whoever registered it. A
+    logger made per instance is freed with its unit while that pointer still names it, and the
+    next message any FMU sends through the proxy jumps into freed memory. So the logger here is
+    one function that lives as long as the process, and each instance's ``componentEnvironment``
+    (which FMI hands back with every message) picks its sink; a message with an unknown
+    environment (an instance of another importer sharing the proxy) is printed, as fmpy does.
+    """
+
+    def __init__(self) -> None:
+        self._sinks: dict[int, _LogSink] = {}
+        self._next = 1
+
+    def add(self, sink: _LogSink) -> int:
+        key, self._next = self._next, self._next + 1
+        self._sinks[key] = sink
+        return key
+
+    def remove(self, key: int | None) -> None:
+        self._sinks.pop(key, None)
+
+    def route(self, env: int | None, instance: bytes | None, status: int,
+              category: bytes | None, message: bytes | None) -> None:
+        sink = self._sinks.get(env or 0)
+        if sink is not None:
+            sink.add(status, category, message)
+        else:
+            text = (message or b"").decode("utf-8", "replace")
+            print(f"[{(instance or b'').decode('utf-8', 'replace')}] {text}")
+
+
+_LOG_ROUTES = _LogRoutes()
+_FMI2_LOGGER = fmi2CallbackLoggerTYPE(_LOG_ROUTES.route)
+_FMI2_CALLOC = fmi2CallbackAllocateMemoryTYPE(calloc)
+_FMI2_FREE = fmi2CallbackFreeMemoryTYPE(free)
+
+
 class FMUTerminated(Exception):
     """The FMU asked to end the run at ``time`` (s) (internal; the unit re-raises it typed)."""
 
@@ -122,6 +162,8 @@ class FMIBinding:
         """
         if self.fmu is not None and self.component is not None and not self.fatal:
             self.fmu.freeInstance()
+        if not self.fatal:  # an abandoned instance may still log
+            _LOG_ROUTES.remove(getattr(self, "_log_key", None))
         self.fmu = None
         self.component = None
         self._plans.clear()
@@ -298,15 +340,12 @@ class FMI2Binding(FMIBinding):
         return FMU2Slave if self.kind == "CS" else FMU2Model
 
     def _instantiate(self) -> None:
-        sink = self.log
-
-        def logger(env: Any, instance: Any, status: int, category: Any, message: Any) -> None:
-            sink.add(status, category, message)
-
         callbacks = fmi2CallbackFunctions()
-        callbacks.logger = fmi2CallbackLoggerTYPE(logger)
-        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        callbacks.logger = _FMI2_LOGGER
+        callbacks.allocateMemory = _FMI2_CALLOC
+        callbacks.freeMemory = _FMI2_FREE
+        self._log_key = _LOG_ROUTES.add(self.log)
+        callbacks.componentEnvironment = self._log_key
         try:
             from fmpy.logging import addLoggerProxy
 
