@@ -1,6 +1,7 @@
 """The report's figures, one function each; every function returns a matplotlib Figure (Agg).
 
-Colours follow the paper: naive babbling blue, natural babbling green. Positions are in the
+Colours follow the paper (naive babbling blue, natural babbling green) in a colour-blind-safe
+palette; left and right legs differ by line style or marker as well. Positions are in the
 hip frame (x forward, z up, m) unless a label says otherwise; angles in rad.
 """
 
@@ -21,8 +22,12 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from experiments.metrics.statistics import Interval  # noqa: E402
 
-COLOURS = {"naive": "tab:blue", "natural": "tab:green"}
+COLOURS = {"naive": "#0072B2", "natural": "#009E73"}
+"""Okabe-Ito blue and bluish green: the paper's blue/green, told apart with colour blindness."""
+GROUND_COLOUR = "#8C510A"
 LEG_NAMES = {"l": "left", "r": "right"}
+_MARKERS = {"naive": "o", "natural": "s"}
+"""Marker per babbling type, so the types differ in shape as well as colour."""
 _JITTER_SEED = 0
 """Dot plots jitter overlapping dots sideways; one fixed seed per figure keeps them reproducible."""
 
@@ -72,7 +77,7 @@ def babbling_figure(
                 f"{kind}, {LEG_NAMES.get(leg, leg)} leg: endpoint space, spread {_fmt(value)}",
                 fontsize=9,
             )
-    axes[0, 0].legend(loc="best", fontsize=8)
+    axes[0, 0].legend(loc="best", fontsize=10)
     durations = {_duration(series_by_babbling[k].get("babbling.time")) for k in kinds}
     fig.suptitle(
         f"Babbling data ({', '.join(sorted(durations))}) and the desired path (paper Figure 5)"
@@ -92,14 +97,15 @@ def foot_paths_figure(
 
     The obtained path is the last ``last_cycles_s`` of tracking (settled cycles). The ground is
     drawn at z = -(the condition's hip height) in the hip frame: where it is with the carriage
-    resting on the gantry support (the legs may lift the hip above it).
+    resting on the gantry support (the legs may lift the hip above it). Each panel's inset is a
+    close-up framed on the desired and the obtained paths of that panel.
     """
     kinds = list(series_by_babbling)
     grounds: list[tuple[plt.Axes, float]] = []
     fig, axes = plt.subplots(
         len(kinds),
         len(conditions),
-        figsize=(4.2 * len(conditions), 3.6 * len(kinds)),
+        figsize=(3.6 * len(conditions), 3.4 * len(kinds) + 0.7),
         squeeze=False,
         sharex=True,
         sharey=True,
@@ -109,47 +115,57 @@ def foot_paths_figure(
         for col, (cid, name) in enumerate(conditions.items()):
             ax = axes[row, col]
             foot = _closed(s["desired.foot"])
-            ax.plot(foot[:, 0], foot[:, 1], "k-", lw=2.0, label="desired")
+            ax.plot(foot[:, 0], foot[:, 1], "k-", lw=2.0, label="desired path")
+            ax.set_title(f"{kind}: Condition {cid} ({name})", fontsize=10)
+            ax.set(xlabel="foot x (m)", ylabel="foot z (m)")
             if f"c{cid}.time" not in s:
                 ax.text(0.5, 0.5, "no data", transform=ax.transAxes, ha="center")
                 continue
             t = s[f"c{cid}.time"]
             keep = t >= t[-1] - last_cycles_s
-            for leg, style in zip(legs, ("-", "--"), strict=False):
+            for leg in legs:
                 ax.plot(
                     s[f"c{cid}.foot_hx_{leg}"][keep],
                     s[f"c{cid}.foot_hz_{leg}"][keep],
-                    style,
-                    color=COLOURS.get(kind, "tab:gray"),
-                    lw=0.8,
-                    alpha=0.8,
-                    label=f"obtained, {LEG_NAMES.get(leg, leg)}",
+                    label=f"{kind}, {LEG_NAMES.get(leg, leg)} foot",
+                    **path_style(kind, leg),
                 )
             if hip_heights_m and cid in hip_heights_m:
                 grounds.append((ax, -float(hip_heights_m[cid])))
-            ax.set_title(f"{kind}: Condition {cid} ({name})", fontsize=9)
-            ax.set(xlabel="foot x (m)", ylabel="foot z (m)")
     _draw_grounds(grounds)
     ground_of = {id(ax): z for ax, z in grounds}
-    for row, kind in enumerate(kinds):
-        for col in range(len(conditions)):
-            ax = axes[row, col]
-            _close_up(ax, series_by_babbling[kind]["desired.foot"], ground_of.get(id(ax)))
+    for ax in axes.ravel():
+        _close_up(ax, ground_of.get(id(ax)))
     legend: dict[str, Any] = {}
     for ax in axes.ravel():
         for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
             legend.setdefault(label, handle)
-    fig.legend(legend.values(), legend.keys(), loc="lower center", ncol=len(legend), fontsize=8)
+    fig.legend(
+        legend.values(), legend.keys(), loc="lower center", ncol=min(len(legend), 3), fontsize=11,
+        frameon=False,
+    )
     shown = min(
         [last_cycles_s]
         + [_span(s.get(f"c{c}.time")) for s in series_by_babbling.values() for c in conditions]
     )
     fig.suptitle(
-        f"Desired and obtained foot paths, last {shown:.3g} s, with close-ups of the desired path "
-        "(paper Figure 6)"
+        f"Desired and obtained foot paths, last {shown:.3g} s; insets: close-ups of both paths "
+        "(paper Figure 6)",
+        fontsize=12,
     )
-    fig.tight_layout(rect=(0.0, 0.04, 1.0, 1.0))
+    rows_of_legend = -(-len(legend) // 3)
+    fig.tight_layout(rect=(0.0, (0.1 + 0.25 * rows_of_legend) / fig.get_figheight(), 1.0, 1.0))
     return fig
+
+
+def path_style(kind: str, leg: str) -> dict[str, Any]:
+    """Line style of an obtained foot path: colour by babbling type, dash pattern by leg (left
+    solid, right dashed), so that the four are told apart in colour and in grey."""
+    return {
+        "color": COLOURS.get(kind, "tab:gray"),
+        "linestyle": "-" if leg == "l" else (0, (4, 2)),
+        "lw": 1.3,
+    }
 
 
 def dfa_figure(alphas: Mapping[str, Mapping[int, Sequence[float]]]) -> Figure:
@@ -167,7 +183,7 @@ def dfa_figure(alphas: Mapping[str, Mapping[int, Sequence[float]]]) -> Figure:
             ax.plot(
                 x,
                 values,
-                "o",
+                _MARKERS.get(kind, "o"),
                 color=COLOURS.get(kind, "tab:gray"),
                 alpha=0.7,
                 ms=5,
@@ -207,7 +223,7 @@ def speed_figure(speeds: Mapping[str, Mapping[int, Sequence[float]]]) -> Figure:
             ax.plot(
                 cid + offset + jitter.uniform(-0.05, 0.05, len(values)),
                 values,
-                "o",
+                _MARKERS.get(kind, "o"),
                 color=COLOURS.get(kind, "tab:gray"),
                 label=kind if cid == conditions[0] else None,
             )
@@ -246,7 +262,7 @@ def spread_figure(spreads: Mapping[str, Mapping[str, Sequence[float]]]) -> Figur
     ax.set_ylim(-0.03, 1.05)
     ax.set_ylabel("spread (fraction of pixels visited)")
     ax.set_title("Spread of the babbling data inside the desired path")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=10)
     fig.tight_layout()
     return fig
 
@@ -255,34 +271,42 @@ def sweep_figure(
     key: str,
     values: Sequence[float],
     rates: Mapping[int, Mapping[str, Sequence[Interval | None]]],
-    speeds: Mapping[int, Mapping[str, Sequence[Interval | None]]],
+    speeds: Mapping[int, Mapping[str, Sequence[Interval | None]]] | None,
 ) -> Figure:
     """Success rate (Wilson 95 %) and mean speed (95 % t CI) against one swept parameter.
 
     One row per condition; ``rates[cid][kind]`` and ``speeds[cid][kind]`` hold one entry per
     swept value (None where nothing is defined). Types are offset a little along x to be seen.
+    ``speeds`` None (no trial succeeded): success rates only, no empty speed panels.
     """
     x = np.asarray(values, float)
     log = bool(np.all(x > 0) and x.max() / x.min() >= 10.0)
-    fig, axes = plt.subplots(len(rates), 2, figsize=(11.0, 3.6 * len(rates)), squeeze=False)
+    cols = 1 if speeds is None else 2
+    fig, axes = plt.subplots(
+        len(rates), cols, figsize=(5.5 * cols, 3.6 * len(rates)), squeeze=False
+    )
     for row, cid in enumerate(rates):
-        ax_s, ax_v = axes[row]
+        ax_s = axes[row, 0]
+        ax_v = axes[row, 1] if speeds is not None else None
         kinds = list(rates[cid])
         for k, kind in enumerate(kinds):
             shift = (k - (len(kinds) - 1) / 2) * 0.04
             xk = x * 10**shift if log else x + shift * (x.max() - x.min() or 1.0)
-            style = {"fmt": "o-", "color": COLOURS.get(kind, "tab:gray"), "capsize": 4}
+            style = {"fmt": _MARKERS.get(kind, "o") + "-", "color": COLOURS.get(kind, "tab:gray"),
+                     "capsize": 4}
             _errorbar(ax_s, xk, rates[cid][kind], 100.0, label=kind, **style)
-            _errorbar(ax_v, xk, speeds[cid][kind], 100.0, label=kind, **style)
+            if ax_v is not None and speeds is not None:
+                _errorbar(ax_v, xk, speeds[cid][kind], 100.0, label=kind, **style)
         ax_s.set(ylabel="success rate (%)", ylim=(0, 105))
         ax_s.set_title(f"Condition {cid}: success rate, Wilson 95 % CI", fontsize=10)
-        ax_v.set(ylabel="speed (cm/s)")
-        ax_v.set_ylim(bottom=0)
-        ax_v.set_title(f"Condition {cid}: mean speed of successes, 95 % CI", fontsize=10)
-        if not any(iv is not None for ivs in speeds[cid].values() for iv in ivs):
-            ax_v.set_ylim(0, 1)
-            ax_v.text(0.5, 0.5, "no successful trial", transform=ax_v.transAxes, ha="center")
-        for ax in (ax_s, ax_v):
+        if ax_v is not None and speeds is not None:
+            ax_v.set(ylabel="speed (cm/s)")
+            ax_v.set_ylim(bottom=0)
+            ax_v.set_title(f"Condition {cid}: mean speed of successes, 95 % CI", fontsize=10)
+            if not any(iv is not None for ivs in speeds[cid].values() for iv in ivs):
+                ax_v.set_ylim(0, 1)
+                ax_v.text(0.5, 0.5, "no successful trial", transform=ax_v.transAxes, ha="center")
+        for ax in (a for a in (ax_s, ax_v) if a is not None):
             ax.set_xlabel(key)
             if log:
                 ax.set_xscale("log")
@@ -290,7 +314,7 @@ def sweep_figure(
             ax.set_xticks(x, [f"{v:g}" for v in x])
             ax.minorticks_off()
             if ax.get_legend_handles_labels()[0]:
-                ax.legend(fontsize=8)
+                ax.legend(fontsize=10)
     fig.tight_layout()
     return fig
 
@@ -363,7 +387,7 @@ def sweep_tracking_figure(
         ax.set_xticks(x, [f"{v:g}" for v in x])
         ax.minorticks_off()
         if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=8)
+            ax.legend(fontsize=10)
         else:
             ax.text(0.5, 0.5, "no data", transform=ax.transAxes, ha="center")
     fig.suptitle(f"Spread, tracking and displacement vs {key}")
@@ -411,21 +435,28 @@ def _interval_bars(ax: plt.Axes, data: Mapping[str, Mapping[int, Interval]], sca
     ax.legend()
 
 
-def _close_up(
-    ax: plt.Axes, desired: np.ndarray, ground_z: float | None, margin_m: float = 0.02
-) -> None:
-    """An inset (upper right) repeating the panel's paths and ground around the desired path."""
-    inset = ax.inset_axes((0.56, 0.56, 0.42, 0.42))
-    for line in ax.get_lines():
-        if line.get_label() == "ground":
-            continue
+def _close_up(ax: plt.Axes, ground_z: float | None, margin_m: float = 0.01) -> None:
+    """An inset (upper right) repeating the panel's paths, framed on all of them (desired and
+    obtained) with ``margin_m`` around, and the ground where it falls inside that frame."""
+    lines = [ln for ln in ax.get_lines() if ln.get_label() != "ground"]
+    points = [np.column_stack(ln.get_data()) for ln in lines if len(ln.get_xdata())]
+    if not points:
+        return
+    inset = ax.inset_axes((0.52, 0.52, 0.46, 0.46))
+    for line in lines:
         x, y = line.get_data()
-        inset.plot(x, y, line.get_linestyle(), color=line.get_color(), lw=line.get_linewidth())
-    if ground_z is not None:
-        inset.axhline(ground_z, color="saddlebrown", lw=1.2)
-    low, high = desired.min(axis=0) - margin_m, desired.max(axis=0) + margin_m
+        inset.plot(x, y, linestyle=line.get_linestyle(), color=line.get_color(),
+                   lw=line.get_linewidth())
+    both = np.vstack(points)
+    low, high = both.min(axis=0) - margin_m, both.max(axis=0) + margin_m
+    if ground_z is not None and low[1] <= ground_z <= high[1]:
+        inset.axhline(ground_z, color=GROUND_COLOUR, lw=1.2)
     inset.set(xlim=(low[0], high[0]), ylim=(low[1], high[1]), xticks=[], yticks=[])
-    inset.set_title(f"close-up, +-{margin_m * 100:g} cm", fontsize=7, pad=2)
+    inset.text(
+        0.03, 0.97, f"close-up, {100 * (high[0] - low[0]):.0f} x {100 * (high[1] - low[1]):.0f} cm",
+        transform=inset.transAxes, fontsize=8, va="top",
+        bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8, "pad": 1.0},
+    )
 
 
 def _draw_grounds(grounds: list[tuple[plt.Axes, float]]) -> None:
@@ -433,16 +464,18 @@ def _draw_grounds(grounds: list[tuple[plt.Axes, float]]) -> None:
     for ax, z in grounds:
         low, high = ax.get_ylim()
         if z >= low - 0.02 * (high - low):
-            ax.axhline(z, color="saddlebrown", lw=1.2, label="ground")
+            ax.axhline(z, color=GROUND_COLOUR, lw=1.2, label="ground")
         else:
             ax.text(
-                0.02,
-                0.97,
+                0.98,
+                0.03,
                 f"ground at z = {z:.2f} m (below view)",
                 transform=ax.transAxes,
                 fontsize=8,
-                va="top",
-                color="saddlebrown",
+                ha="right",
+                va="bottom",
+                color=GROUND_COLOUR,
+                bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8, "pad": 1.0},
             )
 
 

@@ -12,14 +12,17 @@ HTML is written last and atomically, so a report page never refers to figures th
 from __future__ import annotations
 
 import base64
+import functools
 import html
 import math
 import os
-from collections.abc import Sequence
+import sys
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from tqdm import tqdm
 
 from cosim.parameters import load_parameters
 from experiments import figures, paper_reference
@@ -45,16 +48,18 @@ def write_report(
     out_dir: str | Path | None = None,
     *,
     animation_s: float = ANIMATION_SECONDS,
+    progress: bool | None = None,
 ) -> Path:
     """Write the figures and the HTML report of RUN_DIR; return the HTML file's path.
 
-    ``animation_s`` is the simulated time shown in the walking GIF (0: no animation).
+    ``animation_s`` is the simulated time shown in the tracking GIF (0: no animation).
+    ``progress`` shows a bar of the report's parts on stderr (None: only on a terminal).
     """
     summary = summarise_run(run_dir)
     out = Path(out_dir) if out_dir is not None else summary.run_dir / REPORT_DIR_NAME
     out.mkdir(parents=True, exist_ok=True)
     sections = _Sections(summary, out, animation_s)
-    sections.build()
+    sections.build(progress)
     page = out / "index.html"
     tmp = page.with_name(".index.html.tmp")
     tmp.write_text(sections.html(), encoding="utf-8")
@@ -73,18 +78,33 @@ class _Sections:
         self.example = _example_trials(summary)
         self.store = ResultStore(summary.run_dir)
 
-    def build(self) -> None:
+    def build(self, progress: bool | None = None) -> None:
+        """Build every part in page order, with a progress bar naming the part being built."""
+        steps: list[tuple[str, Callable[[], None]]] = [
+            ("summary", self._header),
+            ("reference check", self._reference_check),
+            ("comparison with the paper", self._headline_table),
+            ("example figures", self._example_figures),
+        ]
+        for point, groups in _by_sweep_point(self.s.groups):
+            label = f"trials at {_kv(point)}" if point else "all trials"
+            steps.append((label, functools.partial(self._point_section, point, groups)))
+        steps += [
+            ("sweep figures", self._sweep_figures),
+            ("animation", self._animation),
+            ("failed trials", self._failures),
+        ]
+        bar = tqdm(
+            total=len(steps), desc="report", unit="part", disable=None if progress is None
+            else not progress, file=sys.stderr, leave=False,
+        )
         try:
-            self._header()
-            self._reference_check()
-            self._headline_table()
-            self._example_figures()
-            for point, groups in _by_sweep_point(self.s.groups):
-                self._point_section(point, groups)
-            self._sweep_figures()
-            self._animation()
-            self._failures()
+            for label, step in steps:
+                bar.set_postfix_str(label)
+                step()
+                bar.update(1)
         finally:
+            bar.close()
             self.store.close()
 
     def html(self) -> str:
@@ -159,7 +179,13 @@ class _Sections:
         speeds = {g.babbling: {c: v.speeds_m_s for c, v in g.conditions.items()} for g in groups}
         spreads = {g.babbling: g.spread_by_leg for g in groups}
         self._figure(f"success{tag}.png", figures.success_rate_figure(rates), "Success rates")
-        self._figure(f"speed{tag}.png", figures.speed_figure(speeds), "Walking speeds")
+        if any(v for by_c in speeds.values() for v in by_c.values()):
+            self._figure(f"speed{tag}.png", figures.speed_figure(speeds), "Walking speeds")
+        else:
+            self.parts.append(
+                "<p>Walking speed: no trial reached its success distance in the time limit, so "
+                "there is no speed to show.</p>"
+            )
         self._figure(f"spread{tag}.png", figures.spread_figure(spreads), "Spread per leg")
         self._figure(f"fig7_dfa{tag}.png", figures.dfa_figure(alphas), "DFA alpha (Figure 7)")
         self.parts.append(_dfa_test_table(groups))
@@ -186,8 +212,16 @@ class _Sections:
                 speeds[cid][kind] = [c.speed if c else None for c in conds]
         self.parts.append(f"<h2>Sweep over {html.escape(key)}</h2>")
         if cids:
-            fig = figures.sweep_figure(key, values, rates, speeds)
-            self._figure("sweep.png", fig, f"Success rate and speed vs {key}")
+            walked = any(iv is not None for by_k in speeds.values() for v in by_k.values()
+                         for iv in v)
+            fig = figures.sweep_figure(key, values, rates, speeds if walked else None)
+            caption = f"Success rate and speed vs {key}" if walked else f"Success rate vs {key}"
+            self._figure("sweep.png", fig, caption)
+            if not walked:
+                self.parts.append(
+                    "<p>No trial at any swept value reached its success distance: no speed "
+                    "to show.</p>"
+                )
         self._sweep_tracking_figure(key, kinds, values)
 
     def _sweep_tracking_figure(self, key: str, kinds: list[str], values: list[Any]) -> None:
@@ -221,7 +255,7 @@ class _Sections:
     def _animation(self) -> None:
         if not self.example or self.animation_s <= 0:
             return
-        kind, trial_id = _animated_trial(self.example, {r.trial_id: r for r in self.s.rows})
+        kind, trial_id = _animated_trial(self.example, self._rows())
         series = self.store.load_series(trial_id)
         run = _condition_run(series, ANIMATED_CONDITION, self.animation_s)
         if run is None:
@@ -239,12 +273,17 @@ class _Sections:
         )
         data = base64.b64encode(gif.read_bytes()).decode("ascii")
         span = run["time"][-1] - run["time"][0]
+        what = _animation_title(self._rows()[trial_id].metrics)
         self.parts.append(
-            f"<h2>Walking: {kind} babbling, Condition {ANIMATED_CONDITION}, last {span:.0f} s "
+            f"<h2>{what}: {kind} babbling, Condition {ANIMATED_CONDITION}, last {span:.3g} s "
             f"(trial {html.escape(trial_id)})</h2>"
-            f"<img alt='walking animation' src='data:image/gif;base64,{data}'>"
+            f"<img alt='{what.split(' ')[0].lower()} animation' "
+            f"src='data:image/gif;base64,{data}'>"
             "<p class='note'>walking.gif</p>"
         )
+
+    def _rows(self) -> dict[str, TrialRow]:
+        return {r.trial_id: r for r in self.s.rows}
 
     def _failures(self) -> None:
         if not self.s.failed:
@@ -404,6 +443,16 @@ def _animated_trial(example: dict[str, str], rows: dict[str, Any]) -> tuple[str,
     return kind, example[kind]
 
 
+def _animation_title(metrics: dict[str, Any]) -> str:
+    """What the animated trial does in the animated condition, in the words of its metrics."""
+    c = ANIMATED_CONDITION
+    if metrics.get(f"c{c}.stepped"):
+        return "Walking"
+    if metrics.get(f"c{c}.success"):
+        return "Reaching the success distance without stepping"
+    return "Tracking (no example trial reached the success distance)"
+
+
 def _condition_run(
     series: dict[str, np.ndarray], cid: int, seconds: float
 ) -> dict[str, np.ndarray] | None:
@@ -511,9 +560,11 @@ def _slug(point: dict[str, Any]) -> str:
 
 
 _CSS = """
-body { font-family: sans-serif; max-width: 1200px; margin: 2em auto; color: #222; }
-table { border-collapse: collapse; margin: 0.5em 0 1em; font-size: 0.9em; }
-td, th { border: 1px solid #bbb; padding: 3px 8px; text-align: left; }
+body { font-family: sans-serif; max-width: 1200px; margin: 2em auto; padding: 0 1em;
+       color: #222; overflow-wrap: anywhere; }
+table { border-collapse: collapse; margin: 0.5em 0 1em; font-size: 0.9em; max-width: 100%; }
+td, th { border: 1px solid #bbb; padding: 3px 8px; text-align: left; overflow-wrap: anywhere; }
+code { overflow-wrap: anywhere; }
 th { background: #eee; }
 figure { margin: 1em 0; }
 img { max-width: 100%; }

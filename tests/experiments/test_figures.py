@@ -52,7 +52,7 @@ def test_dfa_figure_draws_one_dot_per_stored_alpha(tiny_sweep_run):
     groups = [g for g in summary.groups if g.sweep["plant.tendon_stiffness"] == 2000]
     alphas = {g.babbling: {c: v.alphas for c, v in g.conditions.items()} for g in groups}
     fig = figures.dfa_figure(alphas)
-    dots = [ln for ln in fig.get_axes()[0].get_lines() if ln.get_marker() == "o"]
+    dots = [ln for ln in fig.get_axes()[0].get_lines() if ln.get_marker() in ("o", "s")]
     drawn = sorted(float(v) for ln in dots for v in ln.get_ydata())
     assert drawn == sorted(a for by_c in alphas.values() for vs in by_c.values() for a in vs)
 
