@@ -561,9 +561,9 @@ def _slug(point: dict[str, Any]) -> str:
 
 _CSS = """
 body { font-family: sans-serif; max-width: 1200px; margin: 2em auto; padding: 0 1em;
-       color: #222; overflow-wrap: anywhere; }
+       color: #222; overflow-wrap: break-word; }
 table { border-collapse: collapse; margin: 0.5em 0 1em; font-size: 0.9em; max-width: 100%; }
-td, th { border: 1px solid #bbb; padding: 3px 8px; text-align: left; overflow-wrap: anywhere; }
+td, th { border: 1px solid #bbb; padding: 3px 8px; text-align: left; }
 code { overflow-wrap: anywhere; }
 th { background: #eee; }
 figure { margin: 1em 0; }

@@ -20,24 +20,67 @@ def report(tiny_sweep_run, tmp_path_factory):
     return write_report(tiny_sweep_run, out, animation_s=0.5)
 
 
-def test_report_page_is_written_with_every_figure_as_a_png(report):
+def _successes(run_dir, stiffness: float) -> int:
+    with ResultStore(run_dir) as store:
+        rows = store.trials(status="done")
+    return sum(
+        bool(r.metrics.get(f"c{c}.success"))
+        for r in rows
+        if r.sweep["plant.tendon_stiffness"] == stiffness
+        for c in (1, 2, 3)
+    )
+
+
+def test_report_page_is_written_with_every_figure_as_a_png(report, tiny_sweep_run):
     names = {p.name for p in report.parent.glob("*.png")}
     expected = {"fig5_babbling.png", "fig6_foot_paths.png", "sweep.png", "sweep_tracking.png"}
     assert expected <= names
-    for stem in ("success", "speed", "spread", "fig7_dfa"):
-        assert {
-            f"{stem}_tendon_stiffness-2000.0.png",
-            f"{stem}_tendon_stiffness-20000.0.png",
-        } <= names
+    for stiffness in (2000.0, 20000.0):
+        stems = ["success", "spread", "fig7_dfa"]
+        if _successes(tiny_sweep_run, stiffness):
+            stems.append("speed")
+        assert {f"{stem}_tendon_stiffness-{stiffness}.png" for stem in stems} <= names
     for png in report.parent.glob("*.png"):
         assert png.read_bytes()[:8] == PNG_MAGIC
+
+
+def test_report_says_in_a_sentence_that_there_is_no_speed_where_nothing_walked(
+    report, tiny_sweep_run
+):
+    page = report.read_text(encoding="utf-8")
+    without = [s for s in (2000.0, 20000.0) if not _successes(tiny_sweep_run, s)]
+    assert without, "the tiny run walked at every stiffness: this test needs a point without"
+    for stiffness in without:
+        assert not (report.parent / f"speed_tendon_stiffness-{stiffness}.png").exists()
+    sentence = "no trial reached its success distance in the time limit, so there is no speed"
+    assert page.count(sentence) == len(without)
+
+
+def test_report_titles_the_animation_walking_only_if_the_trial_walked(report, tiny_sweep_run):
+    page = report.read_text(encoding="utf-8")
+    with ResultStore(tiny_sweep_run) as store:
+        stepped = any(r.metrics.get("c3.stepped") for r in store.trials(status="done"))
+    title = re.search(r"<h2>([^<]*Condition 3, last[^<]*)</h2>", page).group(1)
+    if stepped:
+        assert title.startswith(("Walking", "Tracking"))
+    else:
+        assert not title.startswith("Walking") and "Walking" not in title
+
+
+def test_report_shows_its_progress_on_stderr_naming_each_part(tiny_sweep_run, tmp_path, capsys):
+    write_report(tiny_sweep_run, tmp_path, animation_s=0.0, progress=True)
+    err = capsys.readouterr().err
+    for part in ("summary", "example figures", "sweep figures", "trials at"):
+        assert part in err
+    assert "report" in err and "part" in err
 
 
 def test_report_of_a_sweep_shows_spread_tracking_and_displacement_beside_the_success_figure(
     report,
 ):
     page = report.read_text(encoding="utf-8")
-    success = page.index("Success rate and speed vs plant.tendon_stiffness (sweep.png)")
+    success = re.search(r"Success rate (and speed )?vs plant.tendon_stiffness \(sweep.png\)",
+                        page).start()
     tracking = page.index(
         "Spread, tracking and displacement vs plant.tendon_stiffness (sweep_tracking.png)"
     )
