@@ -395,6 +395,37 @@ def sweep_tracking_figure(
     return fig
 
 
+def output_groups(units: Mapping[str, str]) -> dict[str, list[str]]:
+    """Recorded outputs (``"unit.variable"`` -> SI unit string) grouped for one panel each: the
+    variable's family (its name up to the first ``_``: ``q`` of ``q_hip_l``) and unit string,
+    across units, so that like quantities share an axis. Keys read ``"family (unit)"``."""
+    groups: dict[str, list[str]] = {}
+    for path, unit in units.items():
+        family = path.split(".", 1)[-1].split("_", 1)[0]
+        groups.setdefault(f"{family} ({unit or '-'})", []).append(path)
+    return groups
+
+
+def outputs_figure(
+    time: np.ndarray, columns: Mapping[str, np.ndarray], units: Mapping[str, str], title: str
+) -> Figure:
+    """Recorded outputs over time (s), one panel per group of :func:`output_groups`."""
+    groups = output_groups({name: units.get(name, "") for name in columns})
+    fig, axes = plt.subplots(
+        len(groups), 1, sharex=True, figsize=(8.0, 1.9 * len(groups) + 1.0), squeeze=False
+    )
+    for ax, (label, names) in zip(axes[:, 0], groups.items(), strict=True):
+        for name in names:
+            ax.plot(time, columns[name], lw=1.0, label=name)
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8, ncol=min(3, -(-len(names) // 4)), loc="upper right")
+    axes[-1, 0].set_xlabel("time (s)")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
 def _errorbar(
     ax: plt.Axes, x: np.ndarray, intervals: Sequence[Interval | None], scale: float, **style: Any
 ) -> None:

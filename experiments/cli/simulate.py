@@ -25,18 +25,23 @@ from cosim.temp_files import temp_beside
 @click.option("--out", type=click.Path(dir_okay=False, path_type=Path), required=True,
               help="CSV file to write (time first, then unit.variable columns).")
 @click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              help="PNG file to plot the outputs into.")
+              help="PNG file to plot the outputs into, one panel per variable family and unit.")
+@click.option("--plot-vars", multiple=True, metavar="PATTERN",
+              help="Plot only the outputs matching PATTERN, shell-style on unit.variable, e.g. "
+                   "'plant.q_*' (repeatable; default: every output).")
 @click.option("--algorithm", type=click.Choice(["jacobi", "gauss-seidel"]), default=None,
               help="Master algorithm (default: the system file's, else jacobi).")
 def simulate(system: Path, stop_time: float | None, step: float | None, out: Path,
-             plot: Path | None, algorithm: str | None) -> None:
+             plot: Path | None, plot_vars: tuple[str, ...], algorithm: str | None) -> None:
     """Simulate SYSTEM (a .toml system file, an .ssp/.ssd or a single .fmu), write its outputs."""
     try:
         if plot is not None and plot.suffix.lower() != ".png":
             raise MasterError(f"--plot {plot}: the plot must be a .png file")
+        if plot_vars and plot is None:
+            raise MasterError("--plot-vars needs --plot FILE.png")
         built, start, stop, algo = _load(system, stop_time, step, algorithm)
         rec = _run(built, start, stop, algo)
-        tmp_plot = _plot_to_temp(rec, plot, built.name) if plot is not None else None
+        tmp_plot = _plot_to_temp(rec, built, plot, plot_vars) if plot is not None else None
         try:
             rec.to_csv(out)
         except BaseException:
@@ -129,34 +134,28 @@ def _run(built, start: float, stop: float, algorithm: str):
     return rec
 
 
-def _plot_to_temp(rec, plot: Path, title: str) -> str:
-    """Draw every recorded output over time into a temporary PNG beside ``plot``."""
-    import matplotlib
+def _plot_to_temp(rec, built, plot: Path, patterns: tuple[str, ...]) -> str:
+    """Draw the recorded outputs matching ``patterns`` (all without) into a temporary PNG beside
+    ``plot``; a pattern that matches no output is an error naming it."""
+    from fnmatch import fnmatchcase
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from experiments.figures import outputs_figure, save_figure
 
-    names = rec.variables
-    rows = len(names) if len(names) <= 6 else 1
-    fig, axes = plt.subplots(rows, 1, sharex=True, figsize=(8, 1.8 * rows + 1.2), squeeze=False)
-    for i, name in enumerate(names):
-        ax = axes[min(i, rows - 1), 0]
-        ax.plot(rec.time, rec[name], label=name, linewidth=1.0)
-        ax.set_ylabel(name if rows > 1 else "value")
-        ax.grid(True, alpha=0.3)
-    if rows == 1:
-        axes[0, 0].legend(fontsize="small", ncol=2)
-    axes[-1, 0].set_xlabel("time (s)")
-    fig.suptitle(title)
-    fig.tight_layout()
+    names = list(rec.variables)
+    for pattern in patterns:
+        if not any(fnmatchcase(n, pattern) for n in names):
+            raise MasterError(f"--plot-vars {pattern!r} matches no output of system "
+                              f"'{built.name}' (outputs: {', '.join(names)})")
+    if patterns:
+        names = [n for n in names if any(fnmatchcase(n, p) for p in patterns)]
+    units = {n: built.resolve(n)[1].unit for n in names}
+    fig = outputs_figure(rec.time, {n: rec[n] for n in names}, units, built.name)
     plot.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = temp_beside(plot, suffix=".png")
     os.close(fd)
     try:
-        fig.savefig(tmp, dpi=110)
+        save_figure(fig, Path(tmp))
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
-    finally:
-        plt.close(fig)
     return tmp

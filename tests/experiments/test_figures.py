@@ -164,3 +164,28 @@ def test_sweep_tracking_figure_of_a_real_run_plots_the_summarys_means(tiny_sweep
             conds = [by[k, v].conditions[c] for v in values]
             assert np.allclose(dev, [1000.0 * np.mean(x.path_deviation_m) for x in conds])
             assert np.allclose(hip, [100.0 * np.mean(x.max_displacements_m) for x in conds])
+
+
+def test_output_groups_put_like_quantities_of_all_units_on_one_panel():
+    units = {"m1.x": "m", "m2.x": "m", "m1.v": "m/s", "m2.F": "N", "plant.q_hip_l": "rad",
+             "plant.q_knee_r": "rad", "plant.dq_hip_l": "rad/s", "babbler.pwm_l1": "1"}
+    assert figures.output_groups(units) == {
+        "x (m)": ["m1.x", "m2.x"],
+        "v (m/s)": ["m1.v"],
+        "F (N)": ["m2.F"],
+        "q (rad)": ["plant.q_hip_l", "plant.q_knee_r"],
+        "dq (rad/s)": ["plant.dq_hip_l"],
+        "pwm (1)": ["babbler.pwm_l1"],
+    }
+
+
+def test_outputs_figure_draws_each_output_once_on_its_groups_panel():
+    t = np.linspace(0.0, 1.0, 11)
+    columns = {"m1.x": t, "m2.x": 2 * t, "m1.v": 3 * t}
+    fig = figures.outputs_figure(t, columns, {"m1.x": "m", "m2.x": "m", "m1.v": "m/s"}, "demo")
+    axes = fig.get_axes()
+    assert [ax.get_ylabel() for ax in axes] == ["x (m)", "v (m/s)"]
+    drawn = {ln.get_label(): ln.get_ydata() for ax in axes for ln in ax.get_lines()}
+    assert set(drawn) == set(columns)
+    for name, values in columns.items():
+        assert np.array_equal(drawn[name], values)

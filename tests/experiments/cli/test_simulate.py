@@ -88,3 +88,26 @@ def test_console_entry_point_prints_one_line_and_exits_1(tmp_path):
          str(tmp_path / "o.csv")], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 1
     assert proc.stderr.strip().count("\n") == 0 and "none.toml: no such file" in proc.stderr
+
+
+def test_plot_vars_draws_only_the_matching_outputs_one_panel_per_family(tmp_path):
+    out, png = tmp_path / "demo.csv", tmp_path / "demo.png"
+    result = invoke(str(DEMO), "--stop-time", "0.1", "--step", "0.01", "--out", str(out),
+                    "--plot", str(png), "--plot-vars", "m*.x", "--plot-vars", "m2.F")
+    assert result.exit_code == 0, result.output
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--plot", "p.png", "--plot-vars", "m3.*"], "--plot-vars 'm3.*' matches no output"),
+        (["--plot-vars", "m1.x"], "--plot-vars needs --plot FILE.png"),
+    ],
+)
+def test_plot_vars_that_cannot_be_drawn_exit_non_zero_writing_nothing(tmp_path, args, message):
+    out = tmp_path / "demo.csv"
+    args = [a if a != "p.png" else str(tmp_path / "p.png") for a in args]
+    result = invoke(str(DEMO), "--stop-time", "0.1", "--step", "0.01", "--out", str(out), *args)
+    assert result.exit_code == 1 and message in result.output
+    assert list(tmp_path.iterdir()) == []
