@@ -95,20 +95,16 @@ def foot_paths_figure(
 ) -> Figure:
     """Paper Figure 6: desired vs obtained foot paths, a panel per condition and babbling type.
 
-    The obtained path is the last ``last_cycles_s`` of tracking (settled cycles). The ground is
-    drawn at z = -(the condition's hip height) in the hip frame: where it is with the carriage
-    resting on the gantry support (the legs may lift the hip above it). Each panel's inset is a
-    close-up framed on the desired and the obtained paths of that panel.
+    The obtained path is the last ``last_cycles_s`` of tracking (settled cycles). Each panel is
+    a close-up framed on its own desired and obtained paths (equal scales in x and z), so that
+    neither falls out of view however far apart they are. The ground is drawn at z = -(the
+    condition's hip height) in the hip frame, where it is with the carriage resting on the gantry
+    support (the legs may lift the hip above it), and named instead when it is out of the frame.
     """
     kinds = list(series_by_babbling)
-    grounds: list[tuple[plt.Axes, float]] = []
     fig, axes = plt.subplots(
-        len(kinds),
-        len(conditions),
-        figsize=(3.6 * len(conditions), 3.4 * len(kinds) + 0.7),
+        len(kinds), len(conditions), figsize=(3.6 * len(conditions), 3.3 * len(kinds) + 0.9),
         squeeze=False,
-        sharex=True,
-        sharey=True,
     )
     for row, kind in enumerate(kinds):
         s = series_by_babbling[kind]
@@ -118,24 +114,20 @@ def foot_paths_figure(
             ax.plot(foot[:, 0], foot[:, 1], "k-", lw=2.0, label="desired path")
             ax.set_title(f"{kind}: Condition {cid} ({name})", fontsize=10)
             ax.set(xlabel="foot x (m)", ylabel="foot z (m)")
-            if f"c{cid}.time" not in s:
+            if f"c{cid}.time" in s:
+                t = s[f"c{cid}.time"]
+                keep = t >= t[-1] - last_cycles_s
+                for leg in legs:
+                    ax.plot(
+                        s[f"c{cid}.foot_hx_{leg}"][keep],
+                        s[f"c{cid}.foot_hz_{leg}"][keep],
+                        label=f"{kind}, {LEG_NAMES.get(leg, leg)} foot",
+                        **path_style(kind, leg),
+                    )
+            else:
                 ax.text(0.5, 0.5, "no data", transform=ax.transAxes, ha="center")
-                continue
-            t = s[f"c{cid}.time"]
-            keep = t >= t[-1] - last_cycles_s
-            for leg in legs:
-                ax.plot(
-                    s[f"c{cid}.foot_hx_{leg}"][keep],
-                    s[f"c{cid}.foot_hz_{leg}"][keep],
-                    label=f"{kind}, {LEG_NAMES.get(leg, leg)} foot",
-                    **path_style(kind, leg),
-                )
-            if hip_heights_m and cid in hip_heights_m:
-                grounds.append((ax, -float(hip_heights_m[cid])))
-    _draw_grounds(grounds)
-    ground_of = {id(ax): z for ax, z in grounds}
-    for ax in axes.ravel():
-        _close_up(ax, ground_of.get(id(ax)))
+            ground = -float(hip_heights_m[cid]) if hip_heights_m and cid in hip_heights_m else None
+            _frame_on_paths(ax, ground)
     legend: dict[str, Any] = {}
     for ax in axes.ravel():
         for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
@@ -149,13 +141,38 @@ def foot_paths_figure(
         + [_span(s.get(f"c{c}.time")) for s in series_by_babbling.values() for c in conditions]
     )
     fig.suptitle(
-        f"Desired and obtained foot paths, last {shown:.3g} s; insets: close-ups of both paths "
+        f"Desired and obtained foot paths, last {shown:.3g} s; each panel framed on both paths "
         "(paper Figure 6)",
         fontsize=12,
     )
     rows_of_legend = -(-len(legend) // 3)
     fig.tight_layout(rect=(0.0, (0.1 + 0.25 * rows_of_legend) / fig.get_figheight(), 1.0, 1.0))
     return fig
+
+
+_PANEL_ASPECT = 1.15
+"""Width / height of a foot-path panel: the frame is widened to it so x and z scales match."""
+
+
+def _frame_on_paths(ax: plt.Axes, ground_z: float | None, margin_m: float = 0.01) -> None:
+    """Limits around every path of the panel (``margin_m`` around, equal scales); the ground
+    line where it is within ``2 * margin_m`` of that frame, else a note of where it is."""
+    points = [np.column_stack(ln.get_data()) for ln in ax.get_lines() if len(ln.get_xdata())]
+    both = np.vstack(points)
+    low, high = both.min(axis=0) - margin_m, both.max(axis=0) + margin_m
+    if ground_z is not None and low[1] - 2 * margin_m <= ground_z <= high[1]:
+        low[1] = min(low[1], ground_z - margin_m / 2)
+        ax.axhline(ground_z, color=GROUND_COLOUR, lw=1.2, label="ground", zorder=0)
+    elif ground_z is not None:
+        ax.text(
+            0.98, 0.03, f"ground at z = {ground_z:.2f} m (below view)", transform=ax.transAxes,
+            fontsize=8, ha="right", va="bottom", color=GROUND_COLOUR,
+            bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8, "pad": 1.0},
+        )
+    centre, span = (low + high) / 2, high - low
+    span = np.maximum(span, span[::-1] * np.array([_PANEL_ASPECT, 1.0 / _PANEL_ASPECT]))
+    ax.set_xlim(centre[0] - span[0] / 2, centre[0] + span[0] / 2)
+    ax.set_ylim(centre[1] - span[1] / 2, centre[1] + span[1] / 2)
 
 
 def path_style(kind: str, leg: str) -> dict[str, Any]:
@@ -464,50 +481,6 @@ def _interval_bars(ax: plt.Axes, data: Mapping[str, Mapping[int, Interval]], sca
                 ax.text(xi, iv.high * scale + 1.5, label, ha="center", fontsize=8)
     ax.set_xticks(conditions, [f"Condition {c}" for c in conditions])
     ax.legend()
-
-
-def _close_up(ax: plt.Axes, ground_z: float | None, margin_m: float = 0.01) -> None:
-    """An inset (upper right) repeating the panel's paths, framed on all of them (desired and
-    obtained) with ``margin_m`` around, and the ground where it falls inside that frame."""
-    lines = [ln for ln in ax.get_lines() if ln.get_label() != "ground"]
-    points = [np.column_stack(ln.get_data()) for ln in lines if len(ln.get_xdata())]
-    if not points:
-        return
-    inset = ax.inset_axes((0.52, 0.52, 0.46, 0.46))
-    for line in lines:
-        x, y = line.get_data()
-        inset.plot(x, y, linestyle=line.get_linestyle(), color=line.get_color(),
-                   lw=line.get_linewidth())
-    both = np.vstack(points)
-    low, high = both.min(axis=0) - margin_m, both.max(axis=0) + margin_m
-    if ground_z is not None and low[1] <= ground_z <= high[1]:
-        inset.axhline(ground_z, color=GROUND_COLOUR, lw=1.2)
-    inset.set(xlim=(low[0], high[0]), ylim=(low[1], high[1]), xticks=[], yticks=[])
-    inset.text(
-        0.03, 0.97, f"close-up, {100 * (high[0] - low[0]):.0f} x {100 * (high[1] - low[1]):.0f} cm",
-        transform=inset.transAxes, fontsize=8, va="top",
-        bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8, "pad": 1.0},
-    )
-
-
-def _draw_grounds(grounds: list[tuple[plt.Axes, float]]) -> None:
-    """Ground lines (z = -hip height, hip frame); one far below the paths is named, not drawn."""
-    for ax, z in grounds:
-        low, high = ax.get_ylim()
-        if z >= low - 0.02 * (high - low):
-            ax.axhline(z, color=GROUND_COLOUR, lw=1.2, label="ground")
-        else:
-            ax.text(
-                0.98,
-                0.03,
-                f"ground at z = {z:.2f} m (below view)",
-                transform=ax.transAxes,
-                fontsize=8,
-                ha="right",
-                va="bottom",
-                color=GROUND_COLOUR,
-                bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8, "pad": 1.0},
-            )
 
 
 def _limit_box(ax: plt.Axes, lim: JointLimits) -> None:

@@ -32,6 +32,8 @@ from experiments.store import ResultStore, TrialRow
 from experiments.summary import GroupSummary, RunSummary, summarise_run
 
 REPORT_DIR_NAME = "report"
+TABLES_NAME = "tables.md"
+"""The report's tables as Markdown, beside index.html: what the project's docs quote."""
 SUCCESS_CONDITION = 2
 """The condition of the paper's headline success comparison and of sweep figures."""
 SWEEP_CONDITIONS = (2, 3)
@@ -60,11 +62,16 @@ def write_report(
     out.mkdir(parents=True, exist_ok=True)
     sections = _Sections(summary, out, animation_s)
     sections.build(progress)
+    _write_atomically(out / TABLES_NAME, sections.markdown_text())
     page = out / "index.html"
-    tmp = page.with_name(".index.html.tmp")
-    tmp.write_text(sections.html(), encoding="utf-8")
-    os.replace(tmp, page)
+    _write_atomically(page, sections.html())
     return page
+
+
+def _write_atomically(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
 
 
 class _Sections:
@@ -75,6 +82,7 @@ class _Sections:
         self.out = out
         self.animation_s = animation_s
         self.parts: list[str] = []
+        self.markdown: list[str] = []
         self.example = _example_trials(summary)
         self.store = ResultStore(summary.run_dir)
 
@@ -117,6 +125,12 @@ class _Sections:
             f"<h1>{title}</h1>" + "\n".join(self.parts) + "</body></html>\n"
         )
 
+    def markdown_text(self) -> str:
+        """The run's tables in Markdown: the reference verdict, this run beside the paper and
+        the per-condition results, per sweep point."""
+        name = self.s.config.get("name", self.s.run_dir.name)
+        return f"# tendon-cosim tables: {name}\n\n" + "\n\n".join(self.markdown) + "\n"
+
     # -- sections ------------------------------------------------------------------------------
     def _header(self) -> None:
         c = self.s.counts
@@ -139,14 +153,23 @@ class _Sections:
         )
 
     def _reference_check(self) -> None:
-        if self.s.reference is not None:
-            self.parts.append(_reference_section(self.s.reference))
+        check = self.s.reference
+        if check is not None:
+            self.parts.append(_reference_section(check))
+            pairs = len(check.pairs)
+            verdict = "every metric agrees" if check.ok else "the check FAILED"
+            self.markdown.append(
+                f"Reference check: {pairs} trial(s) repeated on the other plant backend; "
+                f"{verdict} within {check.atol:g} + {check.rtol:g} x |value|."
+            )
 
     def _headline_table(self) -> None:
         for point, groups in _by_sweep_point(self.s.groups):
             label = f" ({_kv(point)})" if point else ""
             self.parts.append(f"<h2>This run beside the paper{html.escape(label)}</h2>")
-            self.parts.append(_comparison_table(groups, {r.trial_id: r for r in self.s.rows}))
+            self.parts.append(_comparison_table(groups, self._rows()))
+            table = markdown_table(COMPARISON_HEAD, comparison_rows(groups, self._rows()))
+            self.markdown.append(f"## This run beside the paper{label}\n\n{table}")
 
     def _example_figures(self) -> None:
         if not self.example:
@@ -174,6 +197,8 @@ class _Sections:
         label = f" at {_kv(point)}" if point else ""
         self.parts.append(f"<h2>All trials{html.escape(label)}</h2>")
         self.parts.append(_condition_table(groups, self.s.condition_names))
+        table = markdown_table(CONDITION_HEAD, condition_rows(groups, self.s.condition_names))
+        self.markdown.append(f"## All trials{label}\n\n{table}\n\n{spread_line(groups)}")
         alphas = {g.babbling: {c: v.alphas for c, v in g.conditions.items()} for g in groups}
         rates = {g.babbling: {c: v.success_rate for c, v in g.conditions.items()} for g in groups}
         speeds = {g.babbling: {c: v.speeds_m_s for c, v in g.conditions.items()} for g in groups}
@@ -303,24 +328,49 @@ class _Sections:
         )
 
 
-def _comparison_table(groups: list[GroupSummary], rows: dict[str, TrialRow]) -> str:
+COMPARISON_HEAD = ("quantity", "paper, naive", "this run, naive", "paper, natural",
+                   "this run, natural", "paper source")
+CONDITION_HEAD = ("babbling", "condition", "success", "successes by stepping", "speed, cm/s",
+                  "DFA alpha", "RMSE hip, knee (rad)", "foot RMSE, mm", "path deviation, mm")
+
+
+def comparison_rows(groups: list[GroupSummary], rows: dict[str, TrialRow]) -> list[list[str]]:
+    """Cells (plain text) of the table of this run beside the paper, in ``COMPARISON_HEAD``
+    order: one row per quantity of ``paper_reference.comparison_rows()``."""
     by_kind = {g.babbling: g for g in groups}
     ours = {kind: _our_values(by_kind.get(kind), rows) for kind in ("naive", "natural")}
-    rows = []
+    out = []
     for i, ref in enumerate(paper_reference.comparison_rows()):
-        cells = [html.escape(ref.quantity)]
+        cells = [ref.quantity]
         for kind in ("naive", "natural"):
             cells += [_paper_cell(ref.quantity, getattr(ref, kind)), ours[kind][i]]
-        cells.append(html.escape(ref.source))
-        rows.append("<tr>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
-    head = (
-        "<tr><th>quantity</th><th>paper, naive</th><th>this run, naive</th>"
-        "<th>paper, natural</th><th>this run, natural</th><th>paper source</th></tr>"
-    )
-    return f"<table>{head}{''.join(rows)}</table>" + (
+        cells.append(ref.source)
+        out.append(cells)
+    return out
+
+
+def _comparison_table(groups: list[GroupSummary], rows: dict[str, TrialRow]) -> str:
+    return _html_table(COMPARISON_HEAD, comparison_rows(groups, rows)) + (
         "<p class='note'>This run: mean [95 % CI]; success rates k/n [Wilson 95 %]; p from "
         "Welch's t-test of the per-leg alphas (the paper does not name its test).</p>"
     )
+
+
+def _html_table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    """A table of plain-text cells, escaped."""
+    th = "".join(f"<th>{html.escape(h)}</th>" for h in head)
+    body = "".join(
+        "<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in row) + "</tr>" for row in rows
+    )
+    return f"<table><tr>{th}</tr>{body}</table>"
+
+
+def markdown_table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    """The same cells as a Markdown (pipe) table."""
+    def line(cells: Sequence[str]) -> str:
+        return "| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |"
+
+    return "\n".join([line(head), line(["---"] * len(head)), *(line(r) for r in rows)])
 
 
 def _our_values(group: GroupSummary | None, rows: dict[str, TrialRow]) -> list[str]:
@@ -349,19 +399,14 @@ def _our_values(group: GroupSummary | None, rows: dict[str, TrialRow]) -> list[s
     ]
 
 
-def _condition_table(groups: list[GroupSummary], names: dict[int, str]) -> str:
-    head = (
-        "<tr><th>babbling</th><th>condition</th><th>success</th><th>successes by stepping</th>"
-        "<th>speed, cm/s</th>"
-        "<th>DFA alpha</th><th>RMSE hip, knee (rad)</th><th>foot RMSE, mm</th>"
-        "<th>path deviation, mm</th></tr>"
-    )
-    rows = []
+def condition_rows(groups: list[GroupSummary], names: dict[int, str]) -> list[list[str]]:
+    """Cells (plain text) of the per-condition table, in ``CONDITION_HEAD`` order."""
+    out = []
     for g in groups:
         for cid, c in g.conditions.items():
-            cells = [
+            out.append([
                 g.babbling,
-                f"{cid}: {html.escape(names.get(cid, ''))}",
+                f"{cid}: {names.get(cid, '')}",
                 _rate(c.success_rate),
                 f"{c.stepped} of {c.successes}",
                 _interval(c.speed, 100.0),
@@ -369,11 +414,19 @@ def _condition_table(groups: list[GroupSummary], names: dict[int, str]) -> str:
                 f"{_mean_str(c.rmse_q_hip_rad, 1.0)}, {_mean_str(c.rmse_q_knee_rad, 1.0)}",
                 _mean_str(c.foot_rmse_m, 1000.0),
                 _mean_str(c.path_deviation_m, 1000.0),
-            ]
-            rows.append("<tr>" + "".join(f"<td>{x}</td>" for x in cells) + "</tr>")
+            ])
+    return out
+
+
+def spread_line(groups: list[GroupSummary]) -> str:
+    """Mean spread per babbling type, one line."""
     spreads = "; ".join(f"{g.babbling}: {_interval(g.spread)}" for g in groups)
-    note = f"<p>Spread, mean [95 % CI] over legs and trials: {spreads}</p>"
-    return f"<table>{head}{''.join(rows)}</table>{note}"
+    return f"Spread, mean [95 % CI] over legs and trials: {spreads}"
+
+
+def _condition_table(groups: list[GroupSummary], names: dict[int, str]) -> str:
+    table = _html_table(CONDITION_HEAD, condition_rows(groups, names))
+    return f"{table}<p>{html.escape(spread_line(groups))}</p>"
 
 
 def _reference_section(check: ReferenceCheck) -> str:

@@ -128,3 +128,17 @@ def test_report_of_the_same_run_is_reproduced_byte_for_byte(report, tiny_sweep_r
     assert again.read_bytes() == report.read_bytes()
     for png in report.parent.glob("*.png"):
         assert (tmp_path / png.name).read_bytes() == png.read_bytes(), png.name
+
+
+def test_report_writes_its_tables_as_markdown_with_the_cells_of_the_page(report):
+    import html
+
+    tables = (report.parent / "tables.md").read_text(encoding="utf-8")
+    page = report.read_text(encoding="utf-8")
+    assert tables.count("## This run beside the paper") == 2
+    assert tables.count("## All trials") == 2
+    rows = [ln for ln in tables.splitlines() if ln.startswith("| ") and "---" not in ln]
+    assert len(rows) == 2 * (1 + 8) + 2 * (1 + 6)  # heads + quantities, heads + kinds x conditions
+    for row in rows:
+        for cell in row.strip("| ").split(" | "):
+            assert f">{html.escape(cell)}</t" in page, cell
