@@ -1,12 +1,18 @@
-"""Draw the pictures of the README and the docs into docs/images/: ``python docs/make_images.py``.
+"""Draw the pictures of the README and the docs into docs/images/.
 
-``overview.png``: the biped (drawn by the project's own renderer from the packaged parameter
-file) beside a block diagram of one trial's units and their connections.
+``python docs/make_images.py`` draws ``overview.png``: the biped (by the project's own renderer,
+from the packaged parameter file) beside a block diagram of one trial's units and connections.
+``python docs/make_images.py --report results/paper`` also takes ``report.png``, a screenshot of
+that run's HTML report in headless Chromium (1200 x 2000 px).
 """
 
 from __future__ import annotations
 
+import argparse
+import shutil
+import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import matplotlib
@@ -91,8 +97,33 @@ def _sign(value: float) -> float:
     return 1.0 if value >= 0 else -1.0
 
 
-def main() -> None:
+def report_screenshot(run_dir: Path, out: Path, size: tuple[int, int] = (1200, 2000)) -> Path:
+    """A screenshot of ``run_dir``'s report page (written by ``tendon-cosim report``)."""
+    page = Path(run_dir) / "report" / "index.html"
+    if not page.is_file():
+        raise SystemExit(f"{page}: no such file (run `tendon-cosim report {run_dir}` first)")
+    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
+    if chromium is None:
+        raise SystemExit("chromium is not installed (apt-get install -y chromium)")
+    with tempfile.TemporaryDirectory() as profile:
+        subprocess.run(
+            [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+             "--no-first-run", "--disable-background-networking", "--disable-component-update",
+             "--disable-sync", f"--user-data-dir={profile}", f"--screenshot={out}",
+             f"--window-size={size[0]},{size[1]}", page.resolve().as_uri()],
+            check=True, capture_output=True, timeout=120,
+        )
+    return out
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--report", type=Path, metavar="RUN_DIR",
+                        help="also screenshot this run's report into report.png")
+    args = parser.parse_args(argv)
     print(overview(IMAGES / "overview.png"))
+    if args.report is not None:
+        print(report_screenshot(args.report, IMAGES / "report.png"))
 
 
 if __name__ == "__main__":
