@@ -156,7 +156,7 @@ _PANEL_ASPECT = 1.15
 
 def _frame_on_paths(ax: plt.Axes, ground_z: float | None, margin_m: float = 0.01) -> None:
     """Limits around every path of the panel (``margin_m`` around, equal scales); the ground
-    line where it is within ``2 * margin_m`` of that frame, else a note of where it is."""
+    line where it is within ``2 * margin_m`` of that frame, else its height in the x label."""
     points = [np.column_stack(ln.get_data()) for ln in ax.get_lines() if len(ln.get_xdata())]
     both = np.vstack(points)
     low, high = both.min(axis=0) - margin_m, both.max(axis=0) + margin_m
@@ -164,11 +164,7 @@ def _frame_on_paths(ax: plt.Axes, ground_z: float | None, margin_m: float = 0.01
         low[1] = min(low[1], ground_z - margin_m / 2)
         ax.axhline(ground_z, color=GROUND_COLOUR, lw=1.2, label="ground", zorder=0)
     elif ground_z is not None:
-        ax.text(
-            0.98, 0.03, f"ground at z = {ground_z:.2f} m (below view)", transform=ax.transAxes,
-            fontsize=8, ha="right", va="bottom", color=GROUND_COLOUR,
-            bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8, "pad": 1.0},
-        )
+        ax.set_xlabel(f"{ax.get_xlabel()}; ground at z = {ground_z:.2f} m, below view")
     centre, span = (low + high) / 2, high - low
     span = np.maximum(span, span[::-1] * np.array([_PANEL_ASPECT, 1.0 / _PANEL_ASPECT]))
     ax.set_xlim(centre[0] - span[0] / 2, centre[0] + span[0] / 2)

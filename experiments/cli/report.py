@@ -22,14 +22,18 @@ import click
     default=None,
     help="Simulated seconds shown in the walking GIF (0: none; default 6).",
 )
-def report(run_dir: Path, out_dir: Path | None, animation_s: float | None) -> None:
+@click.option("--no-progress", is_flag=True,
+              help="No progress bar (shown on stderr when it is a terminal).")
+def report(run_dir: Path, out_dir: Path | None, animation_s: float | None,
+           no_progress: bool) -> None:
     """Write PNG figures and a self-contained HTML report of RUN_DIR's finished trials."""
     from cosim.errors import CosimError
     from experiments.report import ANIMATION_SECONDS, write_report
 
     seconds = ANIMATION_SECONDS if animation_s is None else animation_s
     try:
-        page = write_report(run_dir, out_dir, animation_s=seconds)
+        page = write_report(run_dir, out_dir, animation_s=seconds,
+                            progress=False if no_progress else None)
     except CosimError as exc:
         raise click.ClickException(str(exc)) from None
     click.echo(str(page))
