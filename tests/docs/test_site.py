@@ -72,11 +72,13 @@ def test_config_page_lists_every_plant_key_and_dataclass_field(site):
     from models import BipedPlant
 
     page = (site / "configs" / "index.html").read_text(encoding="utf-8")
-    names = [v.name for v in BipedPlant("plant").parameters() if v.name != "hip_height"]
+    names = [v.name for v in BipedPlant("plant").parameters()
+             if v.name not in ("hip_height", "backend")]  # set by each condition; plant.backend
     for cls in (NaiveConfig, NaturalConfig, TrainingOptions, TrajectorySpec):
         names += [f.name for f in fields(cls)]
     for name in names:
         assert f"<code>{name}</code>" in page, name
+    assert "<code>plant.backend</code>" in page
 
 
 def test_every_field_of_every_config_model_is_documented():
