@@ -189,3 +189,32 @@ def test_outputs_figure_draws_each_output_once_on_its_groups_panel():
     assert set(drawn) == set(columns)
     for name, values in columns.items():
         assert np.array_equal(drawn[name], values)
+
+
+def test_foot_path_panels_frame_the_desired_and_the_obtained_paths(trial):
+    series = {k: s for k, (s, _) in trial.items()}
+    fig = figures.foot_paths_figure(series, {1: "in the air", 2: "slight contact"})
+    for ax in fig.get_axes():
+        (x0, x1), (z0, z1) = ax.get_xlim(), ax.get_ylim()
+        lines = [ln for ln in ax.get_lines() if ln.get_label() != "ground"]
+        assert len(lines) == 3  # desired, left foot, right foot
+        for line in lines:
+            x, z = (np.asarray(v, float) for v in line.get_data())
+            assert x.min() >= x0 and x.max() <= x1 and z.min() >= z0 and z.max() <= z1
+
+
+def test_foot_path_legend_tells_types_and_legs_apart_readably_at_900_px(trial):
+    series = {k: s for k, (s, _) in trial.items()}
+    fig = figures.foot_paths_figure(series, {1: "in the air", 2: "slight contact"})
+    texts = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert {"naive, left foot", "naive, right foot", "natural, left foot",
+            "natural, right foot", "desired path"} <= set(texts)
+    handles = dict(zip(texts, fig.legends[0].legend_handles, strict=True))
+    for kind in ("naive", "natural"):
+        left, right = handles[f"{kind}, left foot"], handles[f"{kind}, right foot"]
+        assert left.get_linestyle() != right.get_linestyle()
+        assert left.get_color() == figures.COLOURS[kind]
+    assert handles["naive, left foot"].get_color() != handles["natural, left foot"].get_color()
+    # legend text height on a 900 px wide page: points -> pixels at the saved dpi, scaled down
+    scale = min(1.0, 900 / (fig.get_figwidth() * 110))
+    assert fig.legends[0].get_texts()[0].get_fontsize() * 110 / 72 * scale >= 10.0
