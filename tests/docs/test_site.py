@@ -58,10 +58,19 @@ def test_site_builds_strictly_with_a_page_per_nav_entry(site):
 def test_plant_page_lists_every_parameter_of_the_packaged_file(site):
     page = (site / "plant" / "index.html").read_text(encoding="utf-8")
     data = tomllib.loads((ROOT / "models" / "params" / "paper_biped.toml").read_text())
-    keys = [f"{section}.{key}" for section, table in data.items() for key in table]
+    keys = list(_leaf_keys(data))
     assert len(keys) > 40
     for key in keys:
         assert f"<code>{key}</code>" in page, key
+
+
+def _leaf_keys(table: dict, prefix: str = ""):
+    """Dotted keys of the ``{value, unit, source}`` leaves of a parameter file."""
+    for key, value in table.items():
+        if isinstance(value, dict) and "value" not in value:
+            yield from _leaf_keys(value, f"{prefix}{key}.")
+        else:
+            yield prefix + key
 
 
 @pytest.mark.slow
