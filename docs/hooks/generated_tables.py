@@ -78,7 +78,7 @@ def dataclass_table(target: str) -> str:
             default = f"`{f.default_factory()!r}`"
         else:
             default = "required"
-        rows.append([f"`{f.name}`", f"`{_type_name(f.type)}`", default])
+        rows.append([f"`{f.name}`", f"`{_type_name(f.type)}`".replace(" | ", "` or `"), default])
     return _markdown(["key", "type", "default"], rows)
 
 
