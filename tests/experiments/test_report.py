@@ -67,6 +67,7 @@ def test_report_titles_the_animation_walking_only_if_the_trial_walked(report, ti
         assert not title.startswith("Walking") and "Walking" not in title
 
 
+@pytest.mark.slow
 def test_report_shows_its_progress_on_stderr_naming_each_part(tiny_sweep_run, tmp_path, capsys):
     write_report(tiny_sweep_run, tmp_path, animation_s=0.0, progress=True)
     err = capsys.readouterr().err
