@@ -90,17 +90,30 @@ def test_config_page_lists_every_plant_key_and_dataclass_field(site):
     assert "<code>plant.backend</code>" in page
 
 
-def test_every_field_of_every_config_model_is_documented():
+def _config_keys() -> set[str]:
+    """Dotted keys of every field of every pydantic model of the experiment config."""
     models = {
         name: cls for name, cls in vars(config_module).items()
-        if isinstance(cls, type) and issubclass(cls, BaseModel) and cls.__module__ ==
-        config_module.__name__ and not name.startswith("_")
+        if isinstance(cls, type) and issubclass(cls, BaseModel)
+        and cls.__module__ == config_module.__name__ and not name.startswith("_")
     }
-    assert set(models) == set(CONFIG_PREFIXES), "map each config model to its dotted prefix"
+    unmapped = set(models) - set(CONFIG_PREFIXES)
+    assert not unmapped, f"map each config model to its dotted prefix: {sorted(unmapped)}"
+    return {CONFIG_PREFIXES[name] + field for name, cls in models.items()
+            for field in cls.model_fields}
+
+
+def test_every_field_of_every_config_model_is_documented():
     page = (DOCS / "configs.md").read_text(encoding="utf-8")
-    for name, cls in models.items():
-        for field in cls.model_fields:
-            assert f"`{CONFIG_PREFIXES[name]}{field}`" in page, f"{name}.{field}"
+    for key in sorted(_config_keys()):
+        assert f"`{key}`" in page, key
+
+
+def test_every_key_the_config_page_documents_exists():
+    page = (DOCS / "configs.md").read_text(encoding="utf-8")
+    documented = re.findall(r"^\| `([a-z_.]+)` \|", page, re.M)
+    assert len(documented) > 30
+    assert set(documented) <= _config_keys()
 
 
 def test_readme_starts_with_exactly_two_commands_venv_and_tests():
