@@ -1,6 +1,7 @@
 """The report's figures, one function each; every function returns a matplotlib Figure (Agg).
 
-Colours follow the paper: naive babbling blue, natural babbling green. Positions are in the
+Colours follow the paper (naive babbling blue, natural babbling green) in a colour-blind-safe
+palette; left and right legs differ by line style or marker as well. Positions are in the
 hip frame (x forward, z up, m) unless a label says otherwise; angles in rad.
 """
 
@@ -21,8 +22,12 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from experiments.metrics.statistics import Interval  # noqa: E402
 
-COLOURS = {"naive": "tab:blue", "natural": "tab:green"}
+COLOURS = {"naive": "#0072B2", "natural": "#009E73"}
+"""Okabe-Ito blue and bluish green: the paper's blue/green, told apart with colour blindness."""
+GROUND_COLOUR = "#8C510A"
 LEG_NAMES = {"l": "left", "r": "right"}
+_MARKERS = {"naive": "o", "natural": "s"}
+"""Marker per babbling type, so the types differ in shape as well as colour."""
 _JITTER_SEED = 0
 """Dot plots jitter overlapping dots sideways; one fixed seed per figure keeps them reproducible."""
 
@@ -72,7 +77,7 @@ def babbling_figure(
                 f"{kind}, {LEG_NAMES.get(leg, leg)} leg: endpoint space, spread {_fmt(value)}",
                 fontsize=9,
             )
-    axes[0, 0].legend(loc="best", fontsize=8)
+    axes[0, 0].legend(loc="best", fontsize=10)
     durations = {_duration(series_by_babbling[k].get("babbling.time")) for k in kinds}
     fig.suptitle(
         f"Babbling data ({', '.join(sorted(durations))}) and the desired path (paper Figure 5)"
@@ -90,66 +95,90 @@ def foot_paths_figure(
 ) -> Figure:
     """Paper Figure 6: desired vs obtained foot paths, a panel per condition and babbling type.
 
-    The obtained path is the last ``last_cycles_s`` of tracking (settled cycles). The ground is
-    drawn at z = -(the condition's hip height) in the hip frame: where it is with the carriage
-    resting on the gantry support (the legs may lift the hip above it).
+    The obtained path is the last ``last_cycles_s`` of tracking (settled cycles). Each panel is
+    a close-up framed on its own desired and obtained paths (equal scales in x and z), so that
+    neither falls out of view however far apart they are. The ground is drawn at z = -(the
+    condition's hip height) in the hip frame, where it is with the carriage resting on the gantry
+    support (the legs may lift the hip above it), and named instead when it is out of the frame.
     """
     kinds = list(series_by_babbling)
-    grounds: list[tuple[plt.Axes, float]] = []
     fig, axes = plt.subplots(
-        len(kinds),
-        len(conditions),
-        figsize=(4.2 * len(conditions), 3.6 * len(kinds)),
+        len(kinds), len(conditions), figsize=(3.6 * len(conditions), 3.3 * len(kinds) + 0.9),
         squeeze=False,
-        sharex=True,
-        sharey=True,
     )
     for row, kind in enumerate(kinds):
         s = series_by_babbling[kind]
         for col, (cid, name) in enumerate(conditions.items()):
             ax = axes[row, col]
             foot = _closed(s["desired.foot"])
-            ax.plot(foot[:, 0], foot[:, 1], "k-", lw=2.0, label="desired")
-            if f"c{cid}.time" not in s:
-                ax.text(0.5, 0.5, "no data", transform=ax.transAxes, ha="center")
-                continue
-            t = s[f"c{cid}.time"]
-            keep = t >= t[-1] - last_cycles_s
-            for leg, style in zip(legs, ("-", "--"), strict=False):
-                ax.plot(
-                    s[f"c{cid}.foot_hx_{leg}"][keep],
-                    s[f"c{cid}.foot_hz_{leg}"][keep],
-                    style,
-                    color=COLOURS.get(kind, "tab:gray"),
-                    lw=0.8,
-                    alpha=0.8,
-                    label=f"obtained, {LEG_NAMES.get(leg, leg)}",
-                )
-            if hip_heights_m and cid in hip_heights_m:
-                grounds.append((ax, -float(hip_heights_m[cid])))
-            ax.set_title(f"{kind}: Condition {cid} ({name})", fontsize=9)
+            ax.plot(foot[:, 0], foot[:, 1], "k-", lw=2.0, label="desired path")
+            ax.set_title(f"{kind}: Condition {cid} ({name})", fontsize=10)
             ax.set(xlabel="foot x (m)", ylabel="foot z (m)")
-    _draw_grounds(grounds)
-    ground_of = {id(ax): z for ax, z in grounds}
-    for row, kind in enumerate(kinds):
-        for col in range(len(conditions)):
-            ax = axes[row, col]
-            _close_up(ax, series_by_babbling[kind]["desired.foot"], ground_of.get(id(ax)))
+            if f"c{cid}.time" in s:
+                t = s[f"c{cid}.time"]
+                keep = t >= t[-1] - last_cycles_s
+                for leg in legs:
+                    ax.plot(
+                        s[f"c{cid}.foot_hx_{leg}"][keep],
+                        s[f"c{cid}.foot_hz_{leg}"][keep],
+                        label=f"{kind}, {LEG_NAMES.get(leg, leg)} foot",
+                        **path_style(kind, leg),
+                    )
+            else:
+                ax.text(0.5, 0.5, "no data", transform=ax.transAxes, ha="center")
+            ground = -float(hip_heights_m[cid]) if hip_heights_m and cid in hip_heights_m else None
+            _frame_on_paths(ax, ground)
     legend: dict[str, Any] = {}
     for ax in axes.ravel():
         for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
             legend.setdefault(label, handle)
-    fig.legend(legend.values(), legend.keys(), loc="lower center", ncol=len(legend), fontsize=8)
+    fig.legend(
+        legend.values(), legend.keys(), loc="lower center", ncol=min(len(legend), 3), fontsize=11,
+        frameon=False,
+    )
     shown = min(
         [last_cycles_s]
         + [_span(s.get(f"c{c}.time")) for s in series_by_babbling.values() for c in conditions]
     )
     fig.suptitle(
-        f"Desired and obtained foot paths, last {shown:.3g} s, with close-ups of the desired path "
-        "(paper Figure 6)"
+        f"Desired and obtained foot paths, last {shown:.3g} s; each panel framed on both paths "
+        "(paper Figure 6)",
+        fontsize=12,
     )
-    fig.tight_layout(rect=(0.0, 0.04, 1.0, 1.0))
+    rows_of_legend = -(-len(legend) // 3)
+    fig.tight_layout(rect=(0.0, (0.1 + 0.25 * rows_of_legend) / fig.get_figheight(), 1.0, 1.0))
     return fig
+
+
+_PANEL_ASPECT = 1.15
+"""Width / height of a foot-path panel: the frame is widened to it so x and z scales match."""
+
+
+def _frame_on_paths(ax: plt.Axes, ground_z: float | None, margin_m: float = 0.01) -> None:
+    """Limits around every path of the panel (``margin_m`` around, equal scales); the ground
+    line where it is within ``2 * margin_m`` of that frame, else its height in the x label."""
+    points = [np.column_stack(ln.get_data()) for ln in ax.get_lines() if len(ln.get_xdata())]
+    both = np.vstack(points)
+    low, high = both.min(axis=0) - margin_m, both.max(axis=0) + margin_m
+    if ground_z is not None and low[1] - 2 * margin_m <= ground_z <= high[1]:
+        low[1] = min(low[1], ground_z - margin_m / 2)
+        ax.axhline(ground_z, color=GROUND_COLOUR, lw=1.2, label="ground", zorder=0)
+    elif ground_z is not None:
+        ax.set_xlabel(f"{ax.get_xlabel()}; ground at z = {ground_z:.2f} m, below view")
+    centre, span = (low + high) / 2, high - low
+    span = np.maximum(span, span[::-1] * np.array([_PANEL_ASPECT, 1.0 / _PANEL_ASPECT]))
+    ax.set_xlim(centre[0] - span[0] / 2, centre[0] + span[0] / 2)
+    ax.set_ylim(centre[1] - span[1] / 2, centre[1] + span[1] / 2)
+
+
+def path_style(kind: str, leg: str) -> dict[str, Any]:
+    """Line style of an obtained foot path: colour by babbling type, dash pattern by leg (left
+    solid, right dashed), so that the four are told apart in colour and in grey."""
+    return {
+        "color": COLOURS.get(kind, "tab:gray"),
+        "linestyle": "-" if leg == "l" else (0, (4, 2)),
+        "lw": 1.3,
+    }
 
 
 def dfa_figure(alphas: Mapping[str, Mapping[int, Sequence[float]]]) -> Figure:
@@ -167,7 +196,7 @@ def dfa_figure(alphas: Mapping[str, Mapping[int, Sequence[float]]]) -> Figure:
             ax.plot(
                 x,
                 values,
-                "o",
+                _MARKERS.get(kind, "o"),
                 color=COLOURS.get(kind, "tab:gray"),
                 alpha=0.7,
                 ms=5,
@@ -207,7 +236,7 @@ def speed_figure(speeds: Mapping[str, Mapping[int, Sequence[float]]]) -> Figure:
             ax.plot(
                 cid + offset + jitter.uniform(-0.05, 0.05, len(values)),
                 values,
-                "o",
+                _MARKERS.get(kind, "o"),
                 color=COLOURS.get(kind, "tab:gray"),
                 label=kind if cid == conditions[0] else None,
             )
@@ -246,7 +275,7 @@ def spread_figure(spreads: Mapping[str, Mapping[str, Sequence[float]]]) -> Figur
     ax.set_ylim(-0.03, 1.05)
     ax.set_ylabel("spread (fraction of pixels visited)")
     ax.set_title("Spread of the babbling data inside the desired path")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=10)
     fig.tight_layout()
     return fig
 
@@ -255,34 +284,42 @@ def sweep_figure(
     key: str,
     values: Sequence[float],
     rates: Mapping[int, Mapping[str, Sequence[Interval | None]]],
-    speeds: Mapping[int, Mapping[str, Sequence[Interval | None]]],
+    speeds: Mapping[int, Mapping[str, Sequence[Interval | None]]] | None,
 ) -> Figure:
     """Success rate (Wilson 95 %) and mean speed (95 % t CI) against one swept parameter.
 
     One row per condition; ``rates[cid][kind]`` and ``speeds[cid][kind]`` hold one entry per
     swept value (None where nothing is defined). Types are offset a little along x to be seen.
+    ``speeds`` None (no trial succeeded): success rates only, no empty speed panels.
     """
     x = np.asarray(values, float)
     log = bool(np.all(x > 0) and x.max() / x.min() >= 10.0)
-    fig, axes = plt.subplots(len(rates), 2, figsize=(11.0, 3.6 * len(rates)), squeeze=False)
+    cols = 1 if speeds is None else 2
+    fig, axes = plt.subplots(
+        len(rates), cols, figsize=(5.5 * cols, 3.6 * len(rates)), squeeze=False
+    )
     for row, cid in enumerate(rates):
-        ax_s, ax_v = axes[row]
+        ax_s = axes[row, 0]
+        ax_v = axes[row, 1] if speeds is not None else None
         kinds = list(rates[cid])
         for k, kind in enumerate(kinds):
             shift = (k - (len(kinds) - 1) / 2) * 0.04
             xk = x * 10**shift if log else x + shift * (x.max() - x.min() or 1.0)
-            style = {"fmt": "o-", "color": COLOURS.get(kind, "tab:gray"), "capsize": 4}
+            style = {"fmt": _MARKERS.get(kind, "o") + "-", "color": COLOURS.get(kind, "tab:gray"),
+                     "capsize": 4}
             _errorbar(ax_s, xk, rates[cid][kind], 100.0, label=kind, **style)
-            _errorbar(ax_v, xk, speeds[cid][kind], 100.0, label=kind, **style)
+            if ax_v is not None and speeds is not None:
+                _errorbar(ax_v, xk, speeds[cid][kind], 100.0, label=kind, **style)
         ax_s.set(ylabel="success rate (%)", ylim=(0, 105))
         ax_s.set_title(f"Condition {cid}: success rate, Wilson 95 % CI", fontsize=10)
-        ax_v.set(ylabel="speed (cm/s)")
-        ax_v.set_ylim(bottom=0)
-        ax_v.set_title(f"Condition {cid}: mean speed of successes, 95 % CI", fontsize=10)
-        if not any(iv is not None for ivs in speeds[cid].values() for iv in ivs):
-            ax_v.set_ylim(0, 1)
-            ax_v.text(0.5, 0.5, "no successful trial", transform=ax_v.transAxes, ha="center")
-        for ax in (ax_s, ax_v):
+        if ax_v is not None and speeds is not None:
+            ax_v.set(ylabel="speed (cm/s)")
+            ax_v.set_ylim(bottom=0)
+            ax_v.set_title(f"Condition {cid}: mean speed of successes, 95 % CI", fontsize=10)
+            if not any(iv is not None for ivs in speeds[cid].values() for iv in ivs):
+                ax_v.set_ylim(0, 1)
+                ax_v.text(0.5, 0.5, "no successful trial", transform=ax_v.transAxes, ha="center")
+        for ax in (a for a in (ax_s, ax_v) if a is not None):
             ax.set_xlabel(key)
             if log:
                 ax.set_xscale("log")
@@ -290,7 +327,7 @@ def sweep_figure(
             ax.set_xticks(x, [f"{v:g}" for v in x])
             ax.minorticks_off()
             if ax.get_legend_handles_labels()[0]:
-                ax.legend(fontsize=8)
+                ax.legend(fontsize=10)
     fig.tight_layout()
     return fig
 
@@ -363,11 +400,42 @@ def sweep_tracking_figure(
         ax.set_xticks(x, [f"{v:g}" for v in x])
         ax.minorticks_off()
         if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=8)
+            ax.legend(fontsize=10)
         else:
             ax.text(0.5, 0.5, "no data", transform=ax.transAxes, ha="center")
     fig.suptitle(f"Spread, tracking and displacement vs {key}")
     fig.tight_layout(rect=(0.0, 0.0, 1.0, 1.0 - 0.3 / fig.get_figheight()))  # room for the title
+    return fig
+
+
+def output_groups(units: Mapping[str, str]) -> dict[str, list[str]]:
+    """Recorded outputs (``"unit.variable"`` -> SI unit string) grouped for one panel each: the
+    variable's family (its name up to the first ``_``: ``q`` of ``q_hip_l``) and unit string,
+    across units, so that like quantities share an axis. Keys read ``"family (unit)"``."""
+    groups: dict[str, list[str]] = {}
+    for path, unit in units.items():
+        family = path.split(".", 1)[-1].split("_", 1)[0]
+        groups.setdefault(f"{family} ({unit or '-'})", []).append(path)
+    return groups
+
+
+def outputs_figure(
+    time: np.ndarray, columns: Mapping[str, np.ndarray], units: Mapping[str, str], title: str
+) -> Figure:
+    """Recorded outputs over time (s), one panel per group of :func:`output_groups`."""
+    groups = output_groups({name: units.get(name, "") for name in columns})
+    fig, axes = plt.subplots(
+        len(groups), 1, sharex=True, figsize=(8.0, 1.9 * len(groups) + 1.0), squeeze=False
+    )
+    for ax, (label, names) in zip(axes[:, 0], groups.items(), strict=True):
+        for name in names:
+            ax.plot(time, columns[name], lw=1.0, label=name)
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8, ncol=min(3, -(-len(names) // 4)), loc="upper right")
+    axes[-1, 0].set_xlabel("time (s)")
+    fig.suptitle(title)
+    fig.tight_layout()
     return fig
 
 
@@ -409,41 +477,6 @@ def _interval_bars(ax: plt.Axes, data: Mapping[str, Mapping[int, Interval]], sca
                 ax.text(xi, iv.high * scale + 1.5, label, ha="center", fontsize=8)
     ax.set_xticks(conditions, [f"Condition {c}" for c in conditions])
     ax.legend()
-
-
-def _close_up(
-    ax: plt.Axes, desired: np.ndarray, ground_z: float | None, margin_m: float = 0.02
-) -> None:
-    """An inset (upper right) repeating the panel's paths and ground around the desired path."""
-    inset = ax.inset_axes((0.56, 0.56, 0.42, 0.42))
-    for line in ax.get_lines():
-        if line.get_label() == "ground":
-            continue
-        x, y = line.get_data()
-        inset.plot(x, y, line.get_linestyle(), color=line.get_color(), lw=line.get_linewidth())
-    if ground_z is not None:
-        inset.axhline(ground_z, color="saddlebrown", lw=1.2)
-    low, high = desired.min(axis=0) - margin_m, desired.max(axis=0) + margin_m
-    inset.set(xlim=(low[0], high[0]), ylim=(low[1], high[1]), xticks=[], yticks=[])
-    inset.set_title(f"close-up, +-{margin_m * 100:g} cm", fontsize=7, pad=2)
-
-
-def _draw_grounds(grounds: list[tuple[plt.Axes, float]]) -> None:
-    """Ground lines (z = -hip height, hip frame); one far below the paths is named, not drawn."""
-    for ax, z in grounds:
-        low, high = ax.get_ylim()
-        if z >= low - 0.02 * (high - low):
-            ax.axhline(z, color="saddlebrown", lw=1.2, label="ground")
-        else:
-            ax.text(
-                0.02,
-                0.97,
-                f"ground at z = {z:.2f} m (below view)",
-                transform=ax.transAxes,
-                fontsize=8,
-                va="top",
-                color="saddlebrown",
-            )
 
 
 def _limit_box(ax: plt.Axes, lim: JointLimits) -> None:

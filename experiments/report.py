@@ -12,14 +12,17 @@ HTML is written last and atomically, so a report page never refers to figures th
 from __future__ import annotations
 
 import base64
+import functools
 import html
 import math
 import os
-from collections.abc import Sequence
+import sys
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from tqdm import tqdm
 
 from cosim.parameters import load_parameters
 from experiments import figures, paper_reference
@@ -29,6 +32,8 @@ from experiments.store import ResultStore, TrialRow
 from experiments.summary import GroupSummary, RunSummary, summarise_run
 
 REPORT_DIR_NAME = "report"
+TABLES_NAME = "tables.md"
+"""The report's tables as Markdown, beside index.html: what the project's docs quote."""
 SUCCESS_CONDITION = 2
 """The condition of the paper's headline success comparison and of sweep figures."""
 SWEEP_CONDITIONS = (2, 3)
@@ -45,21 +50,28 @@ def write_report(
     out_dir: str | Path | None = None,
     *,
     animation_s: float = ANIMATION_SECONDS,
+    progress: bool | None = None,
 ) -> Path:
     """Write the figures and the HTML report of RUN_DIR; return the HTML file's path.
 
-    ``animation_s`` is the simulated time shown in the walking GIF (0: no animation).
+    ``animation_s`` is the simulated time shown in the tracking GIF (0: no animation).
+    ``progress`` shows a bar of the report's parts on stderr (None: only on a terminal).
     """
     summary = summarise_run(run_dir)
     out = Path(out_dir) if out_dir is not None else summary.run_dir / REPORT_DIR_NAME
     out.mkdir(parents=True, exist_ok=True)
     sections = _Sections(summary, out, animation_s)
-    sections.build()
+    sections.build(progress)
+    _write_atomically(out / TABLES_NAME, sections.markdown_text())
     page = out / "index.html"
-    tmp = page.with_name(".index.html.tmp")
-    tmp.write_text(sections.html(), encoding="utf-8")
-    os.replace(tmp, page)
+    _write_atomically(page, sections.html())
     return page
+
+
+def _write_atomically(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
 
 
 class _Sections:
@@ -70,21 +82,37 @@ class _Sections:
         self.out = out
         self.animation_s = animation_s
         self.parts: list[str] = []
+        self.markdown: list[str] = []
         self.example = _example_trials(summary)
         self.store = ResultStore(summary.run_dir)
 
-    def build(self) -> None:
+    def build(self, progress: bool | None = None) -> None:
+        """Build every part in page order, with a progress bar naming the part being built."""
+        steps: list[tuple[str, Callable[[], None]]] = [
+            ("summary", self._header),
+            ("reference check", self._reference_check),
+            ("comparison with the paper", self._headline_table),
+            ("example figures", self._example_figures),
+        ]
+        for point, groups in _by_sweep_point(self.s.groups):
+            label = f"trials at {_kv(point)}" if point else "all trials"
+            steps.append((label, functools.partial(self._point_section, point, groups)))
+        steps += [
+            ("sweep figures", self._sweep_figures),
+            ("animation", self._animation),
+            ("failed trials", self._failures),
+        ]
+        bar = tqdm(
+            total=len(steps), desc="report", unit="part", disable=None if progress is None
+            else not progress, file=sys.stderr, leave=False,
+        )
         try:
-            self._header()
-            self._reference_check()
-            self._headline_table()
-            self._example_figures()
-            for point, groups in _by_sweep_point(self.s.groups):
-                self._point_section(point, groups)
-            self._sweep_figures()
-            self._animation()
-            self._failures()
+            for label, step in steps:
+                bar.set_postfix_str(label)
+                step()
+                bar.update(1)
         finally:
+            bar.close()
             self.store.close()
 
     def html(self) -> str:
@@ -96,6 +124,12 @@ class _Sections:
             f"<title>{title}</title><style>{_CSS}</style></head><body>"
             f"<h1>{title}</h1>" + "\n".join(self.parts) + "</body></html>\n"
         )
+
+    def markdown_text(self) -> str:
+        """The run's tables in Markdown: the reference verdict, this run beside the paper and
+        the per-condition results, per sweep point."""
+        name = self.s.config.get("name", self.s.run_dir.name)
+        return f"# tendon-cosim tables: {name}\n\n" + "\n\n".join(self.markdown) + "\n"
 
     # -- sections ------------------------------------------------------------------------------
     def _header(self) -> None:
@@ -119,14 +153,23 @@ class _Sections:
         )
 
     def _reference_check(self) -> None:
-        if self.s.reference is not None:
-            self.parts.append(_reference_section(self.s.reference))
+        check = self.s.reference
+        if check is not None:
+            self.parts.append(_reference_section(check))
+            pairs = len(check.pairs)
+            verdict = "every metric agrees" if check.ok else "the check FAILED"
+            self.markdown.append(
+                f"Reference check: {pairs} trial(s) repeated on the other plant backend; "
+                f"{verdict} within {check.atol:g} + {check.rtol:g} x |value|."
+            )
 
     def _headline_table(self) -> None:
         for point, groups in _by_sweep_point(self.s.groups):
             label = f" ({_kv(point)})" if point else ""
             self.parts.append(f"<h2>This run beside the paper{html.escape(label)}</h2>")
-            self.parts.append(_comparison_table(groups, {r.trial_id: r for r in self.s.rows}))
+            self.parts.append(_comparison_table(groups, self._rows()))
+            table = markdown_table(COMPARISON_HEAD, comparison_rows(groups, self._rows()))
+            self.markdown.append(f"## This run beside the paper{label}\n\n{table}")
 
     def _example_figures(self) -> None:
         if not self.example:
@@ -154,12 +197,20 @@ class _Sections:
         label = f" at {_kv(point)}" if point else ""
         self.parts.append(f"<h2>All trials{html.escape(label)}</h2>")
         self.parts.append(_condition_table(groups, self.s.condition_names))
+        table = markdown_table(CONDITION_HEAD, condition_rows(groups, self.s.condition_names))
+        self.markdown.append(f"## All trials{label}\n\n{table}\n\n{spread_line(groups)}")
         alphas = {g.babbling: {c: v.alphas for c, v in g.conditions.items()} for g in groups}
         rates = {g.babbling: {c: v.success_rate for c, v in g.conditions.items()} for g in groups}
         speeds = {g.babbling: {c: v.speeds_m_s for c, v in g.conditions.items()} for g in groups}
         spreads = {g.babbling: g.spread_by_leg for g in groups}
         self._figure(f"success{tag}.png", figures.success_rate_figure(rates), "Success rates")
-        self._figure(f"speed{tag}.png", figures.speed_figure(speeds), "Walking speeds")
+        if any(v for by_c in speeds.values() for v in by_c.values()):
+            self._figure(f"speed{tag}.png", figures.speed_figure(speeds), "Walking speeds")
+        else:
+            self.parts.append(
+                "<p>Walking speed: no trial reached its success distance in the time limit, so "
+                "there is no speed to show.</p>"
+            )
         self._figure(f"spread{tag}.png", figures.spread_figure(spreads), "Spread per leg")
         self._figure(f"fig7_dfa{tag}.png", figures.dfa_figure(alphas), "DFA alpha (Figure 7)")
         self.parts.append(_dfa_test_table(groups))
@@ -186,8 +237,16 @@ class _Sections:
                 speeds[cid][kind] = [c.speed if c else None for c in conds]
         self.parts.append(f"<h2>Sweep over {html.escape(key)}</h2>")
         if cids:
-            fig = figures.sweep_figure(key, values, rates, speeds)
-            self._figure("sweep.png", fig, f"Success rate and speed vs {key}")
+            walked = any(iv is not None for by_k in speeds.values() for v in by_k.values()
+                         for iv in v)
+            fig = figures.sweep_figure(key, values, rates, speeds if walked else None)
+            caption = f"Success rate and speed vs {key}" if walked else f"Success rate vs {key}"
+            self._figure("sweep.png", fig, caption)
+            if not walked:
+                self.parts.append(
+                    "<p>No trial at any swept value reached its success distance: no speed "
+                    "to show.</p>"
+                )
         self._sweep_tracking_figure(key, kinds, values)
 
     def _sweep_tracking_figure(self, key: str, kinds: list[str], values: list[Any]) -> None:
@@ -221,7 +280,7 @@ class _Sections:
     def _animation(self) -> None:
         if not self.example or self.animation_s <= 0:
             return
-        kind, trial_id = _animated_trial(self.example, {r.trial_id: r for r in self.s.rows})
+        kind, trial_id = _animated_trial(self.example, self._rows())
         series = self.store.load_series(trial_id)
         run = _condition_run(series, ANIMATED_CONDITION, self.animation_s)
         if run is None:
@@ -239,12 +298,17 @@ class _Sections:
         )
         data = base64.b64encode(gif.read_bytes()).decode("ascii")
         span = run["time"][-1] - run["time"][0]
+        what = _animation_title(self._rows()[trial_id].metrics)
         self.parts.append(
-            f"<h2>Walking: {kind} babbling, Condition {ANIMATED_CONDITION}, last {span:.0f} s "
+            f"<h2>{what}: {kind} babbling, Condition {ANIMATED_CONDITION}, last {span:.3g} s "
             f"(trial {html.escape(trial_id)})</h2>"
-            f"<img alt='walking animation' src='data:image/gif;base64,{data}'>"
+            f"<img alt='{what.split(' ')[0].lower()} animation' "
+            f"src='data:image/gif;base64,{data}'>"
             "<p class='note'>walking.gif</p>"
         )
+
+    def _rows(self) -> dict[str, TrialRow]:
+        return {r.trial_id: r for r in self.s.rows}
 
     def _failures(self) -> None:
         if not self.s.failed:
@@ -264,24 +328,49 @@ class _Sections:
         )
 
 
-def _comparison_table(groups: list[GroupSummary], rows: dict[str, TrialRow]) -> str:
+COMPARISON_HEAD = ("quantity", "paper, naive", "this run, naive", "paper, natural",
+                   "this run, natural", "paper source")
+CONDITION_HEAD = ("babbling", "condition", "success", "successes by stepping", "speed, cm/s",
+                  "DFA alpha", "RMSE hip, knee (rad)", "foot RMSE, mm", "path deviation, mm")
+
+
+def comparison_rows(groups: list[GroupSummary], rows: dict[str, TrialRow]) -> list[list[str]]:
+    """Cells (plain text) of the table of this run beside the paper, in ``COMPARISON_HEAD``
+    order: one row per quantity of ``paper_reference.comparison_rows()``."""
     by_kind = {g.babbling: g for g in groups}
     ours = {kind: _our_values(by_kind.get(kind), rows) for kind in ("naive", "natural")}
-    rows = []
+    out = []
     for i, ref in enumerate(paper_reference.comparison_rows()):
-        cells = [html.escape(ref.quantity)]
+        cells = [ref.quantity]
         for kind in ("naive", "natural"):
             cells += [_paper_cell(ref.quantity, getattr(ref, kind)), ours[kind][i]]
-        cells.append(html.escape(ref.source))
-        rows.append("<tr>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
-    head = (
-        "<tr><th>quantity</th><th>paper, naive</th><th>this run, naive</th>"
-        "<th>paper, natural</th><th>this run, natural</th><th>paper source</th></tr>"
-    )
-    return f"<table>{head}{''.join(rows)}</table>" + (
+        cells.append(ref.source)
+        out.append(cells)
+    return out
+
+
+def _comparison_table(groups: list[GroupSummary], rows: dict[str, TrialRow]) -> str:
+    return _html_table(COMPARISON_HEAD, comparison_rows(groups, rows)) + (
         "<p class='note'>This run: mean [95 % CI]; success rates k/n [Wilson 95 %]; p from "
         "Welch's t-test of the per-leg alphas (the paper does not name its test).</p>"
     )
+
+
+def _html_table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    """A table of plain-text cells, escaped."""
+    th = "".join(f"<th>{html.escape(h)}</th>" for h in head)
+    body = "".join(
+        "<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in row) + "</tr>" for row in rows
+    )
+    return f"<table><tr>{th}</tr>{body}</table>"
+
+
+def markdown_table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    """The same cells as a Markdown (pipe) table."""
+    def line(cells: Sequence[str]) -> str:
+        return "| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |"
+
+    return "\n".join([line(head), line(["---"] * len(head)), *(line(r) for r in rows)])
 
 
 def _our_values(group: GroupSummary | None, rows: dict[str, TrialRow]) -> list[str]:
@@ -310,19 +399,14 @@ def _our_values(group: GroupSummary | None, rows: dict[str, TrialRow]) -> list[s
     ]
 
 
-def _condition_table(groups: list[GroupSummary], names: dict[int, str]) -> str:
-    head = (
-        "<tr><th>babbling</th><th>condition</th><th>success</th><th>successes by stepping</th>"
-        "<th>speed, cm/s</th>"
-        "<th>DFA alpha</th><th>RMSE hip, knee (rad)</th><th>foot RMSE, mm</th>"
-        "<th>path deviation, mm</th></tr>"
-    )
-    rows = []
+def condition_rows(groups: list[GroupSummary], names: dict[int, str]) -> list[list[str]]:
+    """Cells (plain text) of the per-condition table, in ``CONDITION_HEAD`` order."""
+    out = []
     for g in groups:
         for cid, c in g.conditions.items():
-            cells = [
+            out.append([
                 g.babbling,
-                f"{cid}: {html.escape(names.get(cid, ''))}",
+                f"{cid}: {names.get(cid, '')}",
                 _rate(c.success_rate),
                 f"{c.stepped} of {c.successes}",
                 _interval(c.speed, 100.0),
@@ -330,11 +414,19 @@ def _condition_table(groups: list[GroupSummary], names: dict[int, str]) -> str:
                 f"{_mean_str(c.rmse_q_hip_rad, 1.0)}, {_mean_str(c.rmse_q_knee_rad, 1.0)}",
                 _mean_str(c.foot_rmse_m, 1000.0),
                 _mean_str(c.path_deviation_m, 1000.0),
-            ]
-            rows.append("<tr>" + "".join(f"<td>{x}</td>" for x in cells) + "</tr>")
+            ])
+    return out
+
+
+def spread_line(groups: list[GroupSummary]) -> str:
+    """Mean spread per babbling type, one line."""
     spreads = "; ".join(f"{g.babbling}: {_interval(g.spread)}" for g in groups)
-    note = f"<p>Spread, mean [95 % CI] over legs and trials: {spreads}</p>"
-    return f"<table>{head}{''.join(rows)}</table>{note}"
+    return f"Spread, mean [95 % CI] over legs and trials: {spreads}"
+
+
+def _condition_table(groups: list[GroupSummary], names: dict[int, str]) -> str:
+    table = _html_table(CONDITION_HEAD, condition_rows(groups, names))
+    return f"{table}<p>{html.escape(spread_line(groups))}</p>"
 
 
 def _reference_section(check: ReferenceCheck) -> str:
@@ -402,6 +494,16 @@ def _animated_trial(example: dict[str, str], rows: dict[str, Any]) -> tuple[str,
     walked = [k for k in kinds if rows[example[k]].metrics.get(f"c{ANIMATED_CONDITION}.success")]
     kind = (walked or kinds)[0]
     return kind, example[kind]
+
+
+def _animation_title(metrics: dict[str, Any]) -> str:
+    """What the animated trial does in the animated condition, in the words of its metrics."""
+    c = ANIMATED_CONDITION
+    if metrics.get(f"c{c}.stepped"):
+        return "Walking"
+    if metrics.get(f"c{c}.success"):
+        return "Reaching the success distance without stepping"
+    return "Tracking (no example trial reached the success distance)"
 
 
 def _condition_run(
@@ -511,9 +613,11 @@ def _slug(point: dict[str, Any]) -> str:
 
 
 _CSS = """
-body { font-family: sans-serif; max-width: 1200px; margin: 2em auto; color: #222; }
-table { border-collapse: collapse; margin: 0.5em 0 1em; font-size: 0.9em; }
+body { font-family: sans-serif; max-width: 1200px; margin: 2em auto; padding: 0 1em;
+       color: #222; overflow-wrap: break-word; }
+table { border-collapse: collapse; margin: 0.5em 0 1em; font-size: 0.9em; max-width: 100%; }
 td, th { border: 1px solid #bbb; padding: 3px 8px; text-align: left; }
+code { overflow-wrap: anywhere; }
 th { background: #eee; }
 figure { margin: 1em 0; }
 img { max-width: 100%; }

@@ -52,7 +52,7 @@ def test_dfa_figure_draws_one_dot_per_stored_alpha(tiny_sweep_run):
     groups = [g for g in summary.groups if g.sweep["plant.tendon_stiffness"] == 2000]
     alphas = {g.babbling: {c: v.alphas for c, v in g.conditions.items()} for g in groups}
     fig = figures.dfa_figure(alphas)
-    dots = [ln for ln in fig.get_axes()[0].get_lines() if ln.get_marker() == "o"]
+    dots = [ln for ln in fig.get_axes()[0].get_lines() if ln.get_marker() in ("o", "s")]
     drawn = sorted(float(v) for ln in dots for v in ln.get_ydata())
     assert drawn == sorted(a for by_c in alphas.values() for vs in by_c.values() for a in vs)
 
@@ -164,3 +164,57 @@ def test_sweep_tracking_figure_of_a_real_run_plots_the_summarys_means(tiny_sweep
             conds = [by[k, v].conditions[c] for v in values]
             assert np.allclose(dev, [1000.0 * np.mean(x.path_deviation_m) for x in conds])
             assert np.allclose(hip, [100.0 * np.mean(x.max_displacements_m) for x in conds])
+
+
+def test_output_groups_put_like_quantities_of_all_units_on_one_panel():
+    units = {"m1.x": "m", "m2.x": "m", "m1.v": "m/s", "m2.F": "N", "plant.q_hip_l": "rad",
+             "plant.q_knee_r": "rad", "plant.dq_hip_l": "rad/s", "babbler.pwm_l1": "1"}
+    assert figures.output_groups(units) == {
+        "x (m)": ["m1.x", "m2.x"],
+        "v (m/s)": ["m1.v"],
+        "F (N)": ["m2.F"],
+        "q (rad)": ["plant.q_hip_l", "plant.q_knee_r"],
+        "dq (rad/s)": ["plant.dq_hip_l"],
+        "pwm (1)": ["babbler.pwm_l1"],
+    }
+
+
+def test_outputs_figure_draws_each_output_once_on_its_groups_panel():
+    t = np.linspace(0.0, 1.0, 11)
+    columns = {"m1.x": t, "m2.x": 2 * t, "m1.v": 3 * t}
+    fig = figures.outputs_figure(t, columns, {"m1.x": "m", "m2.x": "m", "m1.v": "m/s"}, "demo")
+    axes = fig.get_axes()
+    assert [ax.get_ylabel() for ax in axes] == ["x (m)", "v (m/s)"]
+    drawn = {ln.get_label(): ln.get_ydata() for ax in axes for ln in ax.get_lines()}
+    assert set(drawn) == set(columns)
+    for name, values in columns.items():
+        assert np.array_equal(drawn[name], values)
+
+
+def test_foot_path_panels_frame_the_desired_and_the_obtained_paths(trial):
+    series = {k: s for k, (s, _) in trial.items()}
+    fig = figures.foot_paths_figure(series, {1: "in the air", 2: "slight contact"})
+    for ax in fig.get_axes():
+        (x0, x1), (z0, z1) = ax.get_xlim(), ax.get_ylim()
+        lines = [ln for ln in ax.get_lines() if ln.get_label() != "ground"]
+        assert len(lines) == 3  # desired, left foot, right foot
+        for line in lines:
+            x, z = (np.asarray(v, float) for v in line.get_data())
+            assert x.min() >= x0 and x.max() <= x1 and z.min() >= z0 and z.max() <= z1
+
+
+def test_foot_path_legend_tells_types_and_legs_apart_readably_at_900_px(trial):
+    series = {k: s for k, (s, _) in trial.items()}
+    fig = figures.foot_paths_figure(series, {1: "in the air", 2: "slight contact"})
+    texts = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert {"naive, left foot", "naive, right foot", "natural, left foot",
+            "natural, right foot", "desired path"} <= set(texts)
+    handles = dict(zip(texts, fig.legends[0].legend_handles, strict=True))
+    for kind in ("naive", "natural"):
+        left, right = handles[f"{kind}, left foot"], handles[f"{kind}, right foot"]
+        assert left.get_linestyle() != right.get_linestyle()
+        assert left.get_color() == figures.COLOURS[kind]
+    assert handles["naive, left foot"].get_color() != handles["natural, left foot"].get_color()
+    # legend text height on a 900 px wide page: points -> pixels at the saved dpi, scaled down
+    scale = min(1.0, 900 / (fig.get_figwidth() * 110))
+    assert fig.legends[0].get_texts()[0].get_fontsize() * 110 / 72 * scale >= 10.0

@@ -156,3 +156,26 @@ def test_interface_is_refused_for_a_system_file_and_a_missing_interface(tmp_path
                     "--out", str(tmp_path / "o.csv"))
     assert result.exit_code == 2 and "has no ModelExchange interface" in result.output
     assert list(tmp_path.iterdir()) == []
+
+
+def test_plot_vars_draws_only_the_matching_outputs_one_panel_per_family(tmp_path):
+    out, png = tmp_path / "demo.csv", tmp_path / "demo.png"
+    result = invoke(str(DEMO), "--stop-time", "0.1", "--step", "0.01", "--out", str(out),
+                    "--plot", str(png), "--plot-vars", "m*.x", "--plot-vars", "m2.F")
+    assert result.exit_code == 0, result.output
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--plot", "p.png", "--plot-vars", "m3.*"], "--plot-vars 'm3.*' matches no output"),
+        (["--plot-vars", "m1.x"], "--plot-vars needs --plot FILE.png"),
+    ],
+)
+def test_plot_vars_that_cannot_be_drawn_exit_non_zero_writing_nothing(tmp_path, args, message):
+    out = tmp_path / "demo.csv"
+    args = [a if a != "p.png" else str(tmp_path / "p.png") for a in args]
+    result = invoke(str(DEMO), "--stop-time", "0.1", "--step", "0.01", "--out", str(out), *args)
+    assert result.exit_code == 2 and message in result.output
+    assert list(tmp_path.iterdir()) == []
