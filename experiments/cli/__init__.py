@@ -15,6 +15,7 @@ COMMANDS: dict[str, str] = {
     "run": "experiments.cli.run:run",
     "report": "experiments.cli.report:report",
     "export-fmu": "experiments.cli.export_fmu:export_fmu",
+    "calibrate": "experiments.cli.calibrate:calibrate",
 }
 
 
