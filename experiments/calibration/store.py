@@ -89,6 +89,12 @@ class EvaluationStore:
     def close(self) -> None:
         self._conn.close()
 
+    def __enter__(self) -> EvaluationStore:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
     def set_meta(self, key: str, value: str) -> None:
         with self._conn:
             self._conn.execute("INSERT OR REPLACE INTO meta VALUES (?, ?)", (key, value))
