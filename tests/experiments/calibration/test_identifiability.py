@@ -79,9 +79,9 @@ TARGETS = ("stop_share.natural", "stop_share.naive")
 def test_calibration_recovers_the_parameter_its_targets_came_from(tmp_path):
     """Targets: the objective's own stop shares at TRUTH (12 s babbles, one seed). CMA-ES starts
     at the parameter file's value and must end within 0.05 of TRUTH (normalised: +- 0.0225 in
-    efficiency), and TRUTH must lie inside the profile's 1-sd interval. The spreads are left out: on one 12 s
-    babble they jump with any change of the plant (the babble's path is chaotic), so they need
-    the seeds and minutes of the real calibration to become informative."""
+    efficiency), and TRUTH must lie inside the profile's 1-sd interval. The spreads are left
+    out: on one 12 s babble they jump with any change of the plant (the babble's path is
+    chaotic), so they need the seeds and minutes of the real calibration to become informative."""
     probe = load_calibration(write_calibration(
         tmp_path, RECOVERY + "[targets]\n" + "".join(f'"{n}" = {{ value = 0.0 }}\n'
                                                      for n in TARGETS), "probe.toml"))
