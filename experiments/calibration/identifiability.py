@@ -1,14 +1,17 @@
 """Which parameters the babbling data pin down, and how well: curvature and 1-D profiles.
 
 The weights are 1 / sd^2 of the targets, so the objective J is a chi-square and a parameter's
-1-sd interval is where J rises by 1 above its minimum.
+1-sd interval is where J rises by 1 above its minimum. When the best fit is worse than the
+weights allow (J* above its degrees of freedom m - n, m targets, n parameters), the model cannot
+meet the targets within their sds, and the intervals are widened by the Birge ratio: J must rise
+by ``delta = max(1, J* / (m - n))`` (covariance times delta).
 
 - Curvature: a full quadratic ``J ~ c + g.d + d.H.d / 2`` (d = u - u*, normalised) fitted by least
-  squares to the stored evaluations nearest the optimum; the covariance of u is ``2 H^-1``
+  squares to the stored evaluations nearest the optimum; the covariance of u is ``2 delta H^-1``
   (Fisher information H / 2), which gives marginal sds and correlations. It needs H positive
   definite; a flat direction (a parameter the targets do not see) makes it singular.
 - Profile: J along each parameter alone through u* (conditional on the others); the 1-sd
-  interval's ends are where the profile crosses J* + 1, by linear interpolation; its sd is the
+  interval's ends are where the profile crosses J* + delta, by linear interpolation; its sd is the
   mean distance of the ends found from u* (one end only, e.g. at a bound: that end's distance).
 
 A parameter is *pinned* when its 1-sd half-width is under :data:`PINNED_SD` of its bounds' width.
@@ -57,6 +60,14 @@ class Identifiability:
     hessian: np.ndarray | None
     correlation: np.ndarray | None
     fit_points: int
+    delta: float
+    """Rise of J that bounds a 1-sd interval: 1, or the Birge ratio J* / (m - n) if larger."""
+
+
+def birge_delta(cal: Calibration, best_objective: float) -> float:
+    """``max(1, J* / (m - n))`` (m targets, n parameters; m - n at least 1)."""
+    dof = max(1, len(cal.targets) - len(cal.parameters))
+    return max(1.0, best_objective / dof)
 
 
 def quadratic_fit(points: np.ndarray, values: np.ndarray, centre: np.ndarray
@@ -98,15 +109,17 @@ def curvature_covariance(run: CalibrationRun, n_params: int) -> tuple[np.ndarray
     return 2.0 * np.linalg.inv(h), len(near)
 
 
-def profile_interval(run: CalibrationRun, index: int) -> tuple[float | None, float | None]:
-    """Ends (normalised) of the 1-sd interval of parameter ``index`` from its profile."""
+def profile_interval(run: CalibrationRun, index: int, delta: float = 1.0
+                     ) -> tuple[float | None, float | None]:
+    """Ends (normalised) of the interval of parameter ``index`` where its profile stays below
+    J* + ``delta``."""
     best = run.best
     others = np.delete(best.u, index)
     line = [s for s in run.scored if s.evaluation.status == "done"
             and np.array_equal(np.delete(s.u, index), others)]
     line.sort(key=lambda s: s.u[index])
     x = np.array([s.u[index] for s in line])
-    y = np.array([s.objective for s in line]) - best.objective - 1.0
+    y = np.array([s.objective for s in line]) - best.objective - delta
     c = int(np.argmin(np.abs(x - best.u[index])))
 
     def crossing(step: int) -> float | None:
@@ -125,10 +138,13 @@ def identifiability(cal: Calibration, run: CalibrationRun) -> Identifiability:
     """Curvature and profile spreads of every calibrated parameter (see the module docstring)."""
     cov, n_fit = curvature_covariance(run, len(cal.parameters))
     best = run.best
+    delta = birge_delta(cal, best.objective)
+    hessian = None if cov is None else np.linalg.inv(cov / 2.0)
+    cov = None if cov is None else cov * delta
     out = []
     for i, p in enumerate(cal.parameters):
         sd_c = float(np.sqrt(cov[i, i])) if cov is not None else None
-        lo, hi = profile_interval(run, i)
+        lo, hi = profile_interval(run, i, delta)
         sides = [abs(e - float(best.u[i])) for e in (lo, hi) if e is not None]
         sd_prof = float(np.mean(sides)) if sides else None
         sd_u = sd_c if sd_c is not None else sd_prof
@@ -140,5 +156,4 @@ def identifiability(cal: Calibration, run: CalibrationRun) -> Identifiability:
     if cov is not None:
         s = np.sqrt(np.diag(cov))
         corr = cov / np.outer(s, s)
-    return Identifiability(tuple(out), None if cov is None else np.linalg.inv(cov / 2.0), corr,
-                           n_fit)
+    return Identifiability(tuple(out), hessian, corr, n_fit, delta)

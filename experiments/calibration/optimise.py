@@ -62,8 +62,14 @@ class CalibrationRun:
 
     @property
     def best(self) -> Scored:
-        """The best CMA candidate (profiles only probe around it)."""
+        """The best CMA candidate: the centre of the profiles."""
         return min(self.phase("cma"), key=lambda s: s.objective)
+
+    @property
+    def optimum(self) -> Scored:
+        """The best candidate of all, profiles included (a profile point better than the CMA
+        best means CMA had not converged along that parameter)."""
+        return min(self.scored, key=lambda s: s.objective)
 
 
 class Evaluator:

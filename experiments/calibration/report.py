@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from experiments.calibration.config import Calibration
-from experiments.calibration.identifiability import PINNED_SD, Identifiability
+from experiments.calibration.identifiability import PINNED_SD, Identifiability, birge_delta
 from experiments.calibration.objective import FAILED_OBJECTIVE, achieved, seed_means
 from experiments.calibration.optimise import CalibrationRun
 
@@ -54,15 +54,22 @@ def _header(cal: Calibration, run: CalibrationRun, parameter_file: Path) -> list
 
 
 def _convergence_text(run: CalibrationRun, figures: dict[str, str]) -> list[str]:
-    best = run.best
-    return ["## Convergence", "", f"![convergence]({figures['convergence']})", "",
-            f"Best objective {best.objective:.4g} (generation {best.generation}).", ""]
+    best, optimum = run.best, run.optimum
+    rows = ["## Convergence", "", f"![convergence]({figures['convergence']})", "",
+            f"Best CMA-ES objective {best.objective:.4g} (generation {best.generation}).", ""]
+    if optimum is not best:
+        moved = [f"{k} {v:.4g}" for k, v in optimum.evaluation.parameters.items()]
+        rows += [f"A profile point is better (objective {optimum.objective:.4g} at "
+                 f"{', '.join(moved)}): CMA-ES had not converged along it. The calibrated "
+                 "parameter file takes that point; the spreads below are about the CMA-ES "
+                 "best.", ""]
+    return rows
 
 
 def _targets_text(cal: Calibration, run: CalibrationRun, figures: dict[str, str]) -> list[str]:
-    ev = run.best.evaluation
+    ev = run.optimum.evaluation
     means = seed_means(ev.metrics)
-    rows = ["## Targets against the best candidate", "",
+    rows = ["## Targets against the calibrated candidate", "",
             f"![targets]({figures['targets']})", "",
             "| target | value | achieved (seed mean) | seed sd | weight | weight x residual^2 |",
             "| --- | --- | --- | --- | --- | --- |"]
@@ -88,12 +95,14 @@ def _seed_sd(target, metrics) -> str:
 def _ident_text(cal: Calibration, ident: Identifiability, figures: dict[str, str]) -> list[str]:
     rows = ["## Identifiability", "",
             "Weights are 1 / sd^2 of the targets, so a 1-sd interval is where the objective "
-            "rises by 1. Curvature: a quadratic fitted to the "
-            f"{ident.fit_points} stored evaluations nearest the optimum (covariance 2 H^-1). "
-            "Profile: the objective along one parameter, the others at the optimum. "
-            f"Pinned: 1-sd half-width below {PINNED_SD:.0%} of the bounds' width.", "",
-            "| parameter | best | bounds | sd (curvature, normalised) | profile 1-sd interval "
-            "(normalised) | +- 1 sd | verdict |",
+            f"rises by delta = max(1, J* / (m - n)) = {ident.delta:.3g} (above 1: the best fit "
+            "misses the targets by more than their sds, and the intervals widen by this Birge "
+            "ratio). Curvature: a quadratic fitted to the "
+            f"{ident.fit_points} stored evaluations nearest the optimum (covariance "
+            "2 delta H^-1). Profile: the objective along one parameter, the others at the "
+            f"optimum. Pinned: 1-sd half-width below {PINNED_SD:.0%} of the bounds' width.", "",
+            "| parameter | CMA-ES best | bounds | sd (curvature, normalised) | profile 1-sd "
+            "interval (normalised) | +- 1 sd | verdict |",
             "| --- | --- | --- | --- | --- | --- | --- |"]
     for p, s in zip(cal.parameters, ident.parameters, strict=True):
         lo, hi = s.interval_u
@@ -139,7 +148,7 @@ def _convergence(run: CalibrationRun, path: Path) -> str:
 def _targets(cal: Calibration, run: CalibrationRun, path: Path) -> str:
     import matplotlib.pyplot as plt
 
-    means = seed_means(run.best.evaluation.metrics)
+    means = seed_means(run.optimum.evaluation.metrics)
     names = [t.name for t in cal.targets]
     target = [t.margin if t.metric == "ordering" else t.value for t in cal.targets]
     got = [achieved(t, means) for t in cal.targets]
@@ -166,7 +175,8 @@ def _profiles(cal: Calibration, run: CalibrationRun, path: Path) -> str:
         line = sorted((s for s in run.scored if s.evaluation.status == "done"
                        and np.array_equal(np.delete(s.u, i), others)), key=lambda s: s.u[i])
         ax.plot([p.value(s.u[i]) for s in line], [s.objective for s in line], "o-")
-        ax.axhline(best.objective + 1.0, color="0.5", ls="--", lw=0.8)
+        ax.axhline(best.objective + birge_delta(cal, best.objective), color="0.5", ls="--",
+                   lw=0.8)
         ax.set_xlabel(f"{p.key} ({p.unit})")
         ax.set_ylabel("J")
     fig.tight_layout()

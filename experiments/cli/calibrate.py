@@ -70,17 +70,18 @@ def _run(cal, out: Path, workers: int, dask_address: str | None, progress: bool)
     finally:
         store.close()
     ident = identifiability(cal, run)
-    best = run.best
-    values = {s.key: float(f"{s.best_value:.6g}") for s in ident.parameters}
+    best = run.optimum
+    values = {p.key: float(f"{p.value(float(u)):.6g}")
+              for p, u in zip(cal.parameters, best.u, strict=True)}
     sources = {s.key: calibrated_source(str(cal.path), best.objective, s.sd_value)
                for s in ident.parameters}
     param_out = write_calibrated(cal.parameter_path,
                                  out / f"{cal.parameter_path.stem}_calibrated.toml",
                                  values, sources)
     report = write_report(cal, run, ident, out, param_out)
-    lines = [f"best objective {best.objective:.4g} after {len(run.phase('cma'))} evaluations "
+    lines = [f"best objective {best.objective:.4g} after {len(run.scored)} evaluations "
              f"({run.ran} run now, {run.reused} re-used)"]
-    lines += [f"  {s.key} = {s.best_value:.4g} +- "
+    lines += [f"  {s.key} = {values[s.key]:.4g} +- "
               f"{'?' if s.sd_value is None else f'{s.sd_value:.2g}'} ({s.verdict})"
               for s in ident.parameters]
     lines += [f"parameter file: {param_out.resolve()}", f"report: {report.resolve()}"]

@@ -57,6 +57,14 @@ def test_profile_interval_ends_where_the_objective_rises_by_one():
     assert hi == pytest.approx(CENTRE[0] + half, abs=2e-3)
 
 
+def test_a_larger_rise_widens_the_profile_interval_as_its_square_root():
+    line = [scored(np.array([x, CENTRE[1]]), "profile") for x in np.arange(0.2, 0.61, 0.005)]
+    run = CalibrationRun([scored(CENTRE), *line])
+    lo1, hi1 = profile_interval(run, 0, 1.0)
+    lo4, hi4 = profile_interval(run, 0, 4.0)
+    assert hi4 - lo4 == pytest.approx(2.0 * (hi1 - lo1), rel=0.02)
+
+
 RECOVERY = """
 seeds = [0]
 duration_s = 12.0
