@@ -206,6 +206,7 @@ def load_calibration(path: str | Path) -> Calibration:
     params = tuple(_parameter(key, entry, leaves, parameter_path, path)
                    for key, entry in f.parameters.items())
     targets = tuple(_target(name, entry, path) for name, entry in f.targets.items())
+    _check_plant_accepts(params, parameter_path, path)
     return Calibration(path, f.name, f.description, experiment, parameter_path, f.seeds,
                        f.duration_s, f.optimiser, f.profile, params, targets)
 
@@ -274,6 +275,27 @@ def _parameter(key: str, entry: ParameterEntry, leaves: dict[str, dict[str, Any]
         raise CalibrationFileError(f"{where}: a log scale needs bounds > 0, got [{low}, {high}]")
     start = min(max(float(value), low), high)
     return Parameter(key, str(leaf.get("unit", "")), float(low), float(high), entry.scale, start)
+
+
+def _check_plant_accepts(params: tuple[Parameter, ...], parameter_path: Path,
+                         origin: Path) -> None:
+    """Every bound must be a value the plant's parameter check accepts (unit, range)."""
+    from cosim.errors import ParameterFileError
+    from cosim.parameters import load_parameters
+    from models.biped_params import load_biped_parameters
+
+    try:
+        base = load_parameters(parameter_path)
+        load_biped_parameters(base)
+    except ParameterFileError as exc:
+        raise CalibrationFileError(f"{origin}: key 'parameter_file': {exc}") from None
+    for p in params:
+        for bound in (p.low, p.high):
+            try:
+                load_biped_parameters(base.with_values({p.key: bound}))
+            except ParameterFileError as exc:
+                raise CalibrationFileError(f"{origin}: key 'parameters.{p.key}': bound {bound} "
+                                           f"is refused by the plant ({exc})") from None
 
 
 def _leaf_range(leaf: dict[str, Any], where: str) -> tuple[float, float] | None:

@@ -39,13 +39,6 @@ class JobPool:
             self._executor = ProcessPoolExecutor(
                 max_workers=workers, mp_context=mp.get_context("spawn"), initializer=_init_worker)
 
-    @property
-    def slots(self) -> int:
-        """How many jobs run at once."""
-        if self._client is not None:
-            return max(1, sum(self._client.nthreads().values()))
-        return max(1, self.workers)
-
     def run(self, jobs: Sequence[Job]) -> Iterator[tuple[int, dict[str, Any]]]:
         """Every job's result, in completion order, as ``(index into jobs, result)``."""
         if self._client is not None:

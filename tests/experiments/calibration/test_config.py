@@ -87,6 +87,8 @@ def test_evaluation_hash_ignores_targets_and_optimiser_but_not_seeds(tmp_path):
     ('seeds = [1, 1]\n[parameters]\n"gearhead.efficiency" = { bounds = [0.5, 0.9] }\n'
      + GOOD_TARGETS, "key 'seeds': needs distinct seeds"),
     (GOOD_TARGETS, "key 'parameters': missing (required)"),
+    ('[parameters]\n"gearhead.efficiency" = { bounds = [0.5, 1.2] }\n' + GOOD_TARGETS,
+     "key 'parameters.gearhead.efficiency': bound 1.2 is refused by the plant"),
 ])
 def test_a_bad_calibration_file_gets_one_line_naming_file_and_key(tmp_path, body, message):
     path = write_calibration(tmp_path, body)
