@@ -184,8 +184,12 @@ class Calibration:
 
 
 # -- loading -----------------------------------------------------------------------------------
-def load_calibration(path: str | Path) -> Calibration:
-    """Read and validate a calibration file (and the experiment and parameter files it names)."""
+def load_calibration(path: str | Path, check_plant: bool = True) -> Calibration:
+    """Read and validate a calibration file (and the experiment and parameter files it names).
+
+    ``check_plant=False`` leaves out loading the parameter file through the plant's checks at
+    each bound (the file's structure, keys and ranges are still checked).
+    """
     path = Path(path)
     raw = read_toml(path, CalibrationFileError, "no such calibration file")
     try:
@@ -206,7 +210,8 @@ def load_calibration(path: str | Path) -> Calibration:
     params = tuple(_parameter(key, entry, leaves, parameter_path, path)
                    for key, entry in f.parameters.items())
     targets = tuple(_target(name, entry, path) for name, entry in f.targets.items())
-    _check_plant_accepts(params, parameter_path, path)
+    if check_plant:
+        _check_plant_accepts(params, parameter_path, path)
     return Calibration(path, f.name, f.description, experiment, parameter_path, f.seeds,
                        f.duration_s, f.optimiser, f.profile, params, targets)
 

@@ -17,7 +17,8 @@ GOOD_TARGETS = '[targets]\n"spread.natural.l" = { value = 0.6, weight = 400.0 }\
 
 
 def with_range(tmp_path, key_line: str, ranged: str) -> str:
-    """A copy of the paper parameter file whose leaf ``key_line`` gets ``range = ranged``."""
+    """A copy of the paper parameter file whose leaf ``key_line`` gets ``range = ranged``
+    (read by the calibration file's checks; the tests that use it leave out the plant's)."""
     text = PAPER_BIPED.read_text(encoding="utf-8")
     start = text.index(key_line)
     end = text.index("}", start)
@@ -40,7 +41,7 @@ def test_bounds_default_to_the_leafs_range(tmp_path):
                              + GOOD_TARGETS)
     text = path.read_text().replace(str(PAPER_BIPED), ranged)
     path.write_text(text)
-    p = load_calibration(path).parameters[0]
+    p = load_calibration(path, check_plant=False).parameters[0]
     assert (p.low, p.high, p.start) == (0.6, 0.9, 0.75)
 
 
@@ -105,7 +106,7 @@ def test_bounds_outside_the_leafs_range_are_refused(tmp_path):
     path.write_text(path.read_text().replace(str(PAPER_BIPED), ranged))
     with pytest.raises(CalibrationFileError, match=r"bounds \[0.5, 0.9\] lie outside the leaf's "
                        r"range \[0.6, 0.9\]"):
-        load_calibration(path)
+        load_calibration(path, check_plant=False)
 
 
 def test_an_unknown_experiment_is_named(tmp_path):
