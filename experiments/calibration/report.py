@@ -49,8 +49,17 @@ def _header(cal: Calibration, run: CalibrationRun, parameter_file: Path) -> list
         f"seed {cal.optimiser.seed}); stopped: {run.stop}",
         f"- profiles: {len(run.phase('profile'))} evaluations; {run.ran} evaluated in this run, "
         f"{run.reused} re-used from the store; wall time {run.wall_s:.0f} s",
-        f"- calibrated parameter file: `{parameter_file.name}`", "",
+        f"- calibrated parameter file: `{parameter_file.name}`",
+        *_failures(run), "",
     ]
+
+
+def _failures(run: CalibrationRun) -> list[str]:
+    failed = [s.evaluation for s in run.scored if s.evaluation.status == "failed"]
+    if not failed:
+        return ["- failed evaluations: none"]
+    return [f"- failed evaluations: {len(failed)} (objective {FAILED_OBJECTIVE:g}); first: "
+            f"{failed[0].error}"]
 
 
 def _convergence_text(run: CalibrationRun, figures: dict[str, str]) -> list[str]:

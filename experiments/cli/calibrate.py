@@ -16,6 +16,8 @@ from pathlib import Path
 
 import click
 
+from experiments.calibration.config import Calibration
+
 EXIT_BAD_CALIBRATION = 2
 
 
@@ -54,7 +56,10 @@ def calibrate(calibration: Path, workers: int, dask_address: str | None, out: Pa
         click.echo(line)
 
 
-def _run(cal, out: Path, workers: int, dask_address: str | None, progress: bool) -> list[str]:
+def _run(cal: Calibration, out: Path, workers: int, dask_address: str | None,
+         progress: bool) -> list[str]:
+    """Run (or resume) the calibration, then write the parameter file and the report; the
+    summary lines to print."""
     from experiments.calibration.identifiability import identifiability
     from experiments.calibration.optimise import run_calibration
     from experiments.calibration.parameter_file import calibrated_source, write_calibrated
@@ -79,8 +84,9 @@ def _run(cal, out: Path, workers: int, dask_address: str | None, progress: bool)
                                  out / f"{cal.parameter_path.stem}_calibrated.toml",
                                  values, sources)
     report = write_report(cal, run, ident, out, param_out)
+    failed = sum(s.evaluation.status == "failed" for s in run.scored)
     lines = [f"best objective {best.objective:.4g} after {len(run.scored)} evaluations "
-             f"({run.ran} run now, {run.reused} re-used)"]
+             f"({run.ran} run now, {run.reused} re-used; {failed} failed)"]
     lines += [f"  {s.key} = {values[s.key]:.4g} +- "
               f"{'?' if s.sd_value is None else f'{s.sd_value:.2g}'} ({s.verdict})"
               for s in ident.parameters]

@@ -62,7 +62,7 @@ def test_a_run_writes_parameter_file_and_report_and_resumes_from_its_store(tmp_p
     out = tmp_path / "out"
     first = invoke(str(path), "--out", str(out), "--workers", "2", "--no-progress")
     assert first.exit_code == 0, first.output
-    assert "(8 run now, 0 re-used)" in first.output  # 4 CMA + 4 profile evaluations
+    assert "(8 run now, 0 re-used; 0 failed)" in first.output  # 4 CMA + 4 profile evaluations
     params = load_parameters(out / "paper_biped_calibrated.toml")
     source = params.quantity("gearhead.efficiency").source
     assert source.startswith(f"calibrated: {path}, objective ")
@@ -75,7 +75,7 @@ def test_a_run_writes_parameter_file_and_report_and_resumes_from_its_store(tmp_p
     before = stored(out)
     again = invoke(str(path), "--out", str(out), "--workers", "0", "--no-progress")
     assert again.exit_code == 0, again.output
-    assert "(0 run now, 8 re-used)" in again.output
+    assert "(0 run now, 8 re-used; 0 failed)" in again.output
     assert stored(out) == before
 
 
