@@ -157,14 +157,16 @@ def _convergence(run: CalibrationRun, path: Path) -> str:
 def _targets(cal: Calibration, run: CalibrationRun, path: Path) -> str:
     import matplotlib.pyplot as plt
 
-    means = seed_means(run.optimum.evaluation.metrics)
+    metrics = run.optimum.evaluation.metrics
+    means = seed_means(metrics)
     names = [t.name for t in cal.targets]
     target = [t.margin if t.metric == "ordering" else t.value for t in cal.targets]
     got = [achieved(t, means) for t in cal.targets]
+    sd = [float(x) if x != "-" else 0.0 for x in (_seed_sd(t, metrics) for t in cal.targets)]
     x = np.arange(len(names))
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     ax.bar(x - 0.2, target, 0.4, label="target (ordering: margin)")
-    ax.bar(x + 0.2, got, 0.4, label="achieved")
+    ax.bar(x + 0.2, got, 0.4, yerr=sd, capsize=3, label="achieved (seed mean, sd)")
     ax.set_xticks(x, names, rotation=30, ha="right")
     ax.legend()
     fig.tight_layout()
