@@ -26,6 +26,7 @@ COMMANDS: dict[str, str] = {
     "report": "experiments.cli.report:report",
     "summary": "experiments.cli.summary:summary",
     "export-fmu": "experiments.cli.export_fmu:export_fmu",
+    "calibrate": "experiments.cli.calibrate:calibrate",
 }
 
 
