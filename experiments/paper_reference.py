@@ -1,8 +1,7 @@
 """The paper's own numbers (hardware, 4 trials per babbling type), for the report's side-by-side.
 
-Source: ``paper/brain_body_task_coadaptation.tex`` (Results section and the Figure 5 caption), as
-tabulated in DESIGN.md ("Experiments"). Speeds are in cm/s as the paper gives them. A number
-the paper does not give is absent (``None``), never guessed.
+Source: the paper's Results section and its Figure 5 caption (spreads). Speeds are in cm/s as the
+paper gives them. A number the paper does not give is absent (``None``), never guessed.
 """
 
 from __future__ import annotations
@@ -54,7 +53,7 @@ DFA_FINDINGS = {
 
 
 def comparison_rows() -> list[PaperValue]:
-    """The DESIGN.md table, one row per quantity, in the order the report shows them."""
+    """The paper's numbers, one row per quantity, in the order the report shows them."""
     return [
         PaperValue(
             "spread, one trial (left, right)",

@@ -1,4 +1,4 @@
-"""The one contract every unit must pass, native or FMU (STYLE.md point 10).
+"""The one contract every unit must pass, native or FMU.
 
 ``check_unit_contract(make_unit, inputs, steps, step_size)`` checks lifecycle order, declared
 variables, finite outputs, determinism across two fresh instances and across reset, determinism

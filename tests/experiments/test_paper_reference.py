@@ -1,4 +1,4 @@
-"""The paper's numbers, as DESIGN.md tabulates them."""
+"""The paper's numbers as the report quotes them."""
 
 from __future__ import annotations
 
