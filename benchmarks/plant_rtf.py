@@ -10,7 +10,7 @@ Four measurements, all through the unit interface at a 5 ms communication step, 
    the air and at ``--hip-height``;
 3. RTF (simulated s / wall s) of ``--duration`` s (default 120) with that step and the
    compiled backend (``backend="compiled"``): the JSON key ``rtf`` is this one;
-4. the default Exudyn backend (same model; tests/models/test_biped_compiled.py) over
+4. the default Exudyn backend (same model; tests/models/test_compiled_physics.py) over
    ``--peer-duration`` s, side by side (``rtf_exudyn``), and the ratio.
 Both RTFs are also given against process CPU time (``*_cpu``): on a shared, loaded machine the
 wall-clock figure mostly measures the load.

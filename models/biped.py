@@ -51,12 +51,28 @@ import numpy as np
 from cosim.errors import InputError, ParameterFileError, StepError
 from cosim.parameters import ParameterSet, load_parameters
 from cosim.unit import PythonUnit
-from models.biped_compiled import BipedCompiled
-from models.biped_forces import S_ACC, S_AUX, S_FEET_HIP, S_HIP, S_Q, S_QD
+from models.biped_forces import (
+    A_CURRENT,
+    A_EXCURSION,
+    A_EXCURSION_RATE,
+    A_FOOT,
+    A_NORMAL,
+    A_TENSION,
+    Q_JOINTS,
+    Q_MOTORS,
+    S_ACC,
+    S_AUX,
+    S_FEET_HIP,
+    S_HIP,
+    S_Q,
+    S_QD,
+)
 from models.biped_params import BipedParameters, load_biped_parameters
-from models.biped_physics import BipedPhysics, PhysicsState
+from models.compiled_physics import CompiledPhysics
+from models.exudyn_physics import ExudynPhysics
+from models.plant_physics import PhysicsState, PlantPhysics, pose_coordinates
 
-BACKENDS: dict[str, type[BipedPhysics]] = {"exudyn": BipedPhysics, "compiled": BipedCompiled}
+BACKENDS: dict[str, type[PlantPhysics]] = {"exudyn": ExudynPhysics, "compiled": CompiledPhysics}
 
 MOTORS = ("l1", "l2", "l3", "r1", "r2", "r3")
 LEGS = ("l", "r")
@@ -104,7 +120,7 @@ class BipedPlant(PythonUnit):
         self._base = load_biped_parameters(
             source if isinstance(source, ParameterSet) else load_parameters(source))
         self.mode = mode
-        self._physics: BipedPhysics | None = None
+        self._physics: PlantPhysics | None = None
         self._layout: tuple[int, np.ndarray] | None = None
         super().__init__(name, **parameter_overrides)
 
@@ -116,7 +132,7 @@ class BipedPlant(PythonUnit):
         for key in START_ANGLES:
             self.parameter(key, 0.0, unit="rad", description="initial joint angle")
         self.parameter("backend", "exudyn", description="'exudyn' (Exudyn RK44, the reference) "
-                       "or 'compiled' (same model, compiled RK44; see models/biped_compiled.py)")
+                       "or 'compiled' (same model, compiled RK44; see models/compiled_physics.py)")
         if self.mode == "monolithic":
             for m in MOTORS:
                 self.input(f"pwm_{m}", 0.0, unit="1", description="PWM 0..255 (clipped)")
@@ -168,16 +184,9 @@ class BipedPlant(PythonUnit):
         self._publish()
 
     def _start_coordinates(self, params: BipedParameters) -> np.ndarray:
-        q = np.zeros(12)
         angles = np.array([self[k] for k in START_ANGLES])
-        q[2:6] = angles
-        q[1] = _start_lift(params, angles)
-        if self.mode == "monolithic":
-            arms = params.routing
-            for leg in range(2):
-                exc = arms @ angles[2 * leg:2 * leg + 2]
-                q[6 + 3 * leg:9 + 3 * leg] = (exc + params.tendon_slack) / params.spool_radius
-        return q
+        return pose_coordinates(params, angles.reshape(2, 2), _start_lift(params, angles),
+                                taut_tendons=self.mode == "monolithic")
 
     def _do_step(self, current_time: float, step_size: float) -> None:
         physics = self._require_physics()
@@ -221,13 +230,13 @@ class BipedPlant(PythonUnit):
     def _set_state(self, state: Any) -> None:
         unit_state, physics_state = state
         super()._set_state(unit_state)
-        physics: BipedPhysics = self._require_physics()
+        physics = self._require_physics()
         anchors = physics_state.anchors
         physics.set_state(PhysicsState(physics_state.time, physics_state.q.copy(),
                                        physics_state.qd.copy(), physics_state.inputs.copy(),
                                        None if anchors is None else anchors.copy()))
 
-    def _require_physics(self) -> BipedPhysics:
+    def _require_physics(self) -> PlantPhysics:
         if self._physics is None:
             raise StepError("the plant is not initialised", unit=self.name, time=self.time)
         return self._physics
@@ -248,20 +257,21 @@ class BipedPlant(PythonUnit):
         index: dict[str, int] = {"hip_x": S_HIP, "hip_z": S_HIP + 1}
         for i, leg in enumerate(LEGS):
             for j, joint in enumerate(("hip", "knee")):
-                k = 2 + 2 * i + j
+                k = Q_JOINTS + 2 * i + j
                 index[f"q_{joint}_{leg}"] = S_Q + k
                 index[f"dq_{joint}_{leg}"] = S_QD + k
                 index[f"ddq_{joint}_{leg}"] = S_ACC + k
-            index[f"foot_x_{leg}"], index[f"foot_z_{leg}"] = S_AUX + 14 + 2 * i, S_AUX + 15 + 2 * i
+            index[f"foot_x_{leg}"] = S_AUX + A_FOOT + 2 * i
+            index[f"foot_z_{leg}"] = S_AUX + A_FOOT + 1 + 2 * i
             index[f"foot_hx_{leg}"] = S_FEET_HIP + 2 * i
             index[f"foot_hz_{leg}"] = S_FEET_HIP + 1 + 2 * i
-            index[f"contact_fn_{leg}"] = S_AUX + 12 + i
+            index[f"contact_fn_{leg}"] = S_AUX + A_NORMAL + i
         for j, m in enumerate(MOTORS):
-            index[f"tension_{m}"] = S_AUX + j
-            index[f"current_{m}"] = S_AUX + 6 + j
-            index[f"motor_speed_{m}"] = S_QD + 6 + j
-            index[f"excursion_{m}"] = S_AUX + 20 + j
-            index[f"excursion_rate_{m}"] = S_AUX + 26 + j
+            index[f"tension_{m}"] = S_AUX + A_TENSION + j
+            index[f"current_{m}"] = S_AUX + A_CURRENT + j
+            index[f"motor_speed_{m}"] = S_QD + Q_MOTORS + j
+            index[f"excursion_{m}"] = S_AUX + A_EXCURSION + j
+            index[f"excursion_rate_{m}"] = S_AUX + A_EXCURSION_RATE + j
         outputs = self.outputs()
         vrs = [v.value_reference for v in outputs]
         if vrs != list(range(vrs[0], vrs[0] + len(vrs))):

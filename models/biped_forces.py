@@ -27,13 +27,13 @@ def kernel_cache_dir(*callers: str | Path) -> str:
     of ``callers``: the files of compiled functions that inline this module's functions.
 
     numba stamps a cached function with its own file only (mtime and size), so a kernel of
-    biped_compiled.py that inlines a function of this module kept running the old code after
+    compiled_physics.py that inlines a function of this module kept running the old code after
     this module was edited, until the cache files were deleted by hand. Keyed by the hash, an
     edit selects a fresh directory. The base is ``NUMBA_CACHE_DIR`` if set, else
     ``models/__pycache__``, or ``~/.cache/tendon-cosim/numba`` where that is not writable. A
     module sets it as ``numba.config.CACHE_DIR`` only while it defines its functions (numba
     picks a function's cache location when it is decorated) and restores it after, as this
-    module, biped_compiled.py and exudyn_callback.py do."""
+    module, compiled_physics.py and exudyn_callback.py do."""
     digest = hashlib.sha256()
     for path in (__file__, *callers):
         digest.update(Path(path).read_bytes())
@@ -55,11 +55,26 @@ def _writable(directory: str) -> bool:
 _CACHE_DIR_OUTSIDE = numba.config.CACHE_DIR
 numba.config.CACHE_DIR = kernel_cache_dir()
 
+# The state and diagnostics layout, named once here (numba freezes these globals into the
+# kernels; the physics interface, models/plant_physics.py, reads through the same names).
 N_COORDINATES = 12
 N_MOTORS = 6
+Q_X, Q_Z = 0, 1
+"""carriage x (m) and z (m, hip height above its gantry support)"""
+Q_JOINTS = 2
+"""hip and knee per leg from here: q_hip_l, q_knee_l, q_hip_r, q_knee_r (rad)"""
+Q_MOTORS = 6
+"""gearhead-output angle of each motor from here: l1 l2 l3 r1 r2 r3 (rad)"""
+
+A_TENSION = 0  # (6) N
+A_CURRENT = 6  # (6) A
+A_NORMAL = 12  # (2) N, ground normal force per foot
+A_FOOT = 14  # (4) m, foot centre in the world: x_l, z_l, x_r, z_r
+A_FRICTION = 18  # (2) N, ground friction force per foot
+A_EXCURSION = 20  # (6) m, tendon path excursion R[m, :] . q per motor
+A_EXCURSION_RATE = 26  # (6) m/s
+A_SLIP = 32  # (2) m, slip coordinate of each foot's contact point
 N_AUX = 34
-"""aux layout: tension[0:6], current[6:12], contact_fn[12:14], foot x/z world [14:18] (xl zl xr zr),
-contact_ft[18:20], excursion[20:26], excursion_rate[26:32], slip coordinate of each foot [32:34]."""
 
 # indices into the packed parameter vector
 (P_L1, P_L2, P_RF, P_HMIN, P_HMAX, P_KMIN, P_KMAX, P_KLIM, P_DLIM, P_RS, P_R, P_KT, P_I0, P_BV,
@@ -146,10 +161,11 @@ def leg_trig(q: np.ndarray) -> tuple:
     """sin and cos of the hip angle and of the shank angle (q_hip - q_knee) of both legs:
     (sh_l, ch_l, sp_l, cp_l, sh_r, ch_r, sp_r, cp_r). Computed once per state and shared by the
     anchor update, the force law and (compiled backend) the mass matrix."""
-    phl = q[2] - q[3]
-    phr = q[4] - q[5]
-    return (math.sin(q[2]), math.cos(q[2]), math.sin(phl), math.cos(phl),
-            math.sin(q[4]), math.cos(q[4]), math.sin(phr), math.cos(phr))
+    hl, hr = q[Q_JOINTS], q[Q_JOINTS + 2]
+    phl = hl - q[Q_JOINTS + 1]
+    phr = hr - q[Q_JOINTS + 3]
+    return (math.sin(hl), math.cos(hl), math.sin(phl), math.cos(phl),
+            math.sin(hr), math.cos(hr), math.sin(phr), math.cos(phr))
 
 
 @njit(cache=True, error_model="numpy")
@@ -171,14 +187,14 @@ def evaluate_with(y: np.ndarray, ctx: np.ndarray, trig: tuple) -> None:
     n, pp, fo, xo = N_COORDINATES, C_PARAMS, C_FORCES, C_AUX
     for i in range(N_COORDINATES):
         ctx[fo + i] = 0.0
-    xd, zc, zd = y[n], y[1], y[n + 1]
-    ctx[fo] = -ctx[pp + P_FCX] * math.tanh(xd / ctx[pp + P_VX]) - ctx[pp + P_BX] * xd
+    xd, zc, zd = y[n + Q_X], y[Q_Z], y[n + Q_Z]
+    ctx[fo + Q_X] = -ctx[pp + P_FCX] * math.tanh(xd / ctx[pp + P_VX]) - ctx[pp + P_BX] * xd
     if zc < 0.0:
-        ctx[fo + 1] += _hunt_crossley(-zc, -zd, ctx[pp + P_KG], ctx[pp + P_AG])
+        ctx[fo + Q_Z] += _hunt_crossley(-zc, -zd, ctx[pp + P_KG], ctx[pp + P_AG])
     l1, l2, rf = ctx[pp + P_L1], ctx[pp + P_L2], ctx[pp + P_RF]
     split = ctx[C_SPLIT] > 0.5
     for leg in range(2):
-        ih = 2 + 2 * leg
+        ih = Q_JOINTS + 2 * leg
         ik = ih + 1
         qh, qk, dqh, dqk = y[ih], y[ik], y[n + ih], y[n + ik]
         ctx[fo + ih] += _stop_torque(qh, dqh, ctx[pp + P_HMIN], ctx[pp + P_HMAX],
@@ -197,28 +213,28 @@ def evaluate_with(y: np.ndarray, ctx: np.ndarray, trig: tuple) -> None:
                 ft = limit
             elif ft < -limit:
                 ft = -limit
-        ctx[fo] += ft
-        ctx[fo + 1] += fn
+        ctx[fo + Q_X] += ft
+        ctx[fo + Q_Z] += fn
         ctx[fo + ih] += fn * (l1 * sh + l2 * sp) + ft * (l1 * ch + l2 * cp + rf)
         ctx[fo + ik] += -fn * l2 * sp - ft * (l2 * cp + rf)
-        ctx[xo + 12 + leg] = fn
-        ctx[xo + 18 + leg] = ft
-        ctx[xo + 32 + leg] = slip
-        ctx[xo + 14 + 2 * leg] = fx
-        ctx[xo + 15 + 2 * leg] = fz
+        ctx[xo + A_NORMAL + leg] = fn
+        ctx[xo + A_FRICTION + leg] = ft
+        ctx[xo + A_SLIP + leg] = slip
+        ctx[xo + A_FOOT + 2 * leg] = fx
+        ctx[xo + A_FOOT + 1 + 2 * leg] = fz
         for m in range(3):
             j = 3 * leg + m
             ah, ak = ctx[C_ARMS + 2 * m], ctx[C_ARMS + 2 * m + 1]
             exc = ah * qh + ak * qk
             dexc = ah * dqh + ak * dqk
-            ctx[xo + 20 + j] = exc
-            ctx[xo + 26 + j] = dexc
+            ctx[xo + A_EXCURSION + j] = exc
+            ctx[xo + A_EXCURSION_RATE + j] = dexc
             uj = ctx[C_INPUTS + j]
             if split:
                 tension = uj if uj > 0.0 else 0.0
                 current = 0.0
             else:
-                th, dth = y[6 + j], y[n + 6 + j]
+                th, dth = y[Q_MOTORS + j], y[n + Q_MOTORS + j]
                 rs, kt = ctx[pp + P_RS], ctx[pp + P_KT]
                 tension = _tension(rs * th - exc - ctx[pp + P_SLACK], rs * dth - dexc,
                                    ctx[pp + P_K], ctx[pp + P_C])
@@ -226,27 +242,11 @@ def evaluate_with(y: np.ndarray, ctx: np.ndarray, trig: tuple) -> None:
                 current = (uj - kt * wm) / ctx[pp + P_R]
                 tau_m = (kt * current - kt * ctx[pp + P_I0] * math.tanh(wm / ctx[pp + P_WF])
                          - ctx[pp + P_BV] * wm)
-                ctx[fo + 6 + j] = ctx[pp + P_ETA] * ctx[pp + P_N] * tau_m - rs * tension
-            ctx[xo + j] = tension
-            ctx[xo + 6 + j] = current
+                ctx[fo + Q_MOTORS + j] = ctx[pp + P_ETA] * ctx[pp + P_N] * tau_m - rs * tension
+            ctx[xo + A_TENSION + j] = tension
+            ctx[xo + A_CURRENT + j] = current
             ctx[fo + ih] += ah * tension
             ctx[fo + ik] += ak * tension
-
-
-@njit(cache=True, error_model="numpy")
-def evaluate_stage(q: tuple, qd: tuple, state: np.ndarray, ctx: np.ndarray,
-                   new_step: np.ndarray) -> None:
-    """One integrator stage as Exudyn calls it: copy q, qd (tuples of 12) into ``state``, move
-    the friction anchors first if ``new_step[0]`` is set (the first stage of a step; cleared
-    here), then evaluate. One compiled call per stage instead of three Python-side steps."""
-    for i in range(N_COORDINATES):
-        state[i] = q[i]
-        state[N_COORDINATES + i] = qd[i]
-    trig = leg_trig(state)
-    if new_step[0] != 0.0:
-        new_step[0] = 0.0
-        update_anchors_with(state, ctx, False, trig)
-    evaluate_with(state, ctx, trig)
 
 
 @njit(cache=True, error_model="numpy")
@@ -283,8 +283,8 @@ def _foot(y: np.ndarray, ctx: np.ndarray, leg: int, trig: tuple) -> tuple:
     """Foot centre (x, z) in the world, normal force (N) and the slip coordinate of the contact
     point (foot x plus rolling, m) of one leg at y = [q, qd]; ``trig`` from :func:`leg_trig`."""
     n, pp = N_COORDINATES, C_PARAMS
-    ih = 2 + 2 * leg
-    return _foot_of(y[ih], y[ih + 1], y[n + ih], y[n + ih + 1], y[0], y[1], y[n + 1],
+    ih = Q_JOINTS + 2 * leg
+    return _foot_of(y[ih], y[ih + 1], y[n + ih], y[n + ih + 1], y[Q_X], y[Q_Z], y[n + Q_Z],
                     ctx[pp + P_L1], ctx[pp + P_L2], ctx[pp + P_RF], ctx[pp + P_HH],
                     ctx[pp + P_GH], ctx[pp + P_KC], ctx[pp + P_AC], leg_trig_of(trig, leg))
 
@@ -314,7 +314,7 @@ def leg_trig_of(trig: tuple, leg: int) -> tuple:
     return trig[4], trig[5], trig[6], trig[7]
 
 
-# layout of the signal vector (BipedPhysics.signals): everything a unit output reads, in one array
+# layout of the signal vector (PlantPhysics.signals): everything a unit output reads, in one array
 S_Q, S_QD, S_ACC, S_AUX = 0, N_COORDINATES, 2 * N_COORDINATES, 3 * N_COORDINATES
 S_HIP = S_AUX + N_AUX
 S_FEET_HIP = S_HIP + 2
@@ -332,12 +332,12 @@ def fill_signals(q: np.ndarray, qd: np.ndarray, acc: np.ndarray, ctx: np.ndarray
         out[S_ACC + i] = acc[i]
     for i in range(N_AUX):
         out[S_AUX + i] = ctx[C_AUX + i]
-    hx = q[0]
-    hz = q[1] + ctx[C_PARAMS + P_HH]
+    hx = q[Q_X]
+    hz = q[Q_Z] + ctx[C_PARAMS + P_HH]
     out[S_HIP], out[S_HIP + 1] = hx, hz
     for leg in range(2):
-        out[S_FEET_HIP + 2 * leg] = ctx[C_AUX + 14 + 2 * leg] - hx
-        out[S_FEET_HIP + 2 * leg + 1] = ctx[C_AUX + 15 + 2 * leg] - hz
+        out[S_FEET_HIP + 2 * leg] = ctx[C_AUX + A_FOOT + 2 * leg] - hx
+        out[S_FEET_HIP + 2 * leg + 1] = ctx[C_AUX + A_FOOT + 1 + 2 * leg] - hz
 
 
 @njit(cache=True, error_model="numpy")

@@ -7,10 +7,10 @@ every element of both tuples on every call (``typeof`` on tuples has no fast pat
 the 2.3 us a stage cost in Python. Here the stage function is compiled once for its one signature
 and called through that compiled overload's entry point, which only unboxes the arguments.
 
-The first stage of each step moves the friction anchors. Exudyn's PreStep function used to mark
-it (a Python call per step); here the stage counts its calls instead: Exudyn's RK44 evaluates the
-forces exactly four times per step, at the step's start state first, and
-:meth:`BipedPhysics.advance` checks the count after every chunk, so a change of that pattern is
+The first stage of each step moves the friction anchors. The stage counts its calls to find it
+(a PreStep function would cost a Python call per step): Exudyn's RK44 evaluates the forces
+exactly four times per step, at the step's start state first, and
+:meth:`ExudynPhysics.advance` checks the count after every chunk, so a change of that pattern is
 an error, not a silent shift of the anchor updates.
 """
 

@@ -73,7 +73,7 @@ def test_error_in_the_air_falls_faster_than_first_order_in_the_step():
 _PROBE = """
 import numpy as np
 from models import PAPER_BIPED, load_biped_parameters
-from models.biped_compiled import accelerations, pack_inertia
+from models.compiled_physics import accelerations, pack_inertia
 from models.biped_forces import C_FORCES, make_context
 p = load_biped_parameters(PAPER_BIPED)
 y = np.zeros(24)
@@ -86,7 +86,7 @@ print(repr(float(ctx[C_FORCES + 3])))
 
 def test_compiled_kernel_follows_an_edit_of_the_force_law_despite_numba_cache(tmp_path):
     """Regression: numba's cache stamps a function with its own file only, so the compiled
-    backend (biped_compiled.py, which inlines biped_forces.py) kept running the old force law
+    backend (compiled_physics.py, which inlines biped_forces.py) kept running the old force law
     after biped_forces.py was edited, until its cache files were deleted by hand. In a copy of
     the package: compile and cache, edit the stop law, run again."""
     before, cached, edited = probe_around_an_edit(tmp_path, _PROBE)

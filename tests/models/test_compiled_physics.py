@@ -1,11 +1,9 @@
-"""The compiled backend reproduces the Exudyn model (same equations, same RK44, other code)."""
+"""The compiled backend reproduces the Exudyn backend (same equations, same RK44, other code)."""
 
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
-from cosim.errors import CapabilityError
 from models.biped import MOTORS
 from tests.models.plant_runs import drive, random_pwm, started
 
@@ -63,8 +61,3 @@ def test_compiled_backend_is_deterministic_and_restorable():
     for name in names:
         assert np.array_equal(first[name], twin[name]), name
         assert np.array_equal(cont[name], again[name]), name
-
-
-def test_tree_kinematics_are_refused_by_the_compiled_backend():
-    with pytest.raises(CapabilityError, match="Exudyn backend"):
-        started(backend="compiled").tree_foot_position(0)

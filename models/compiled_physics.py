@@ -1,12 +1,13 @@
-"""The same biped model integrated by compiled RK44 (numba), without Exudyn in the stepping loop.
+"""The compiled backend of the plant physics (:class:`CompiledPhysics`): the same biped model
+integrated by compiled RK44 (numba), without Exudyn in the stepping loop.
 
 Why: the Exudyn route costs a Python callback per RK stage and a kinematic-tree evaluation per
 step, which caps it far below the 100x real-time target on this machine (benchmarks/plant_rtf.py
 measures both). Here the planar tree's mass matrix and velocity terms are written out by hand
 (Lagrange: M = sum m J_v^T J_v + I J_w^T J_w, bias = sum m J_v^T dJ_v dq; closed form), the
 force law is the very same compiled function the Exudyn model calls (models/biped_forces.py),
-and a whole communication step runs in one compiled call. tests/models/test_biped_compiled.py
-checks it against the Exudyn model coordinate by coordinate.
+and a whole communication step runs in one compiled call. tests/models/test_compiled_physics.py
+checks it against the Exudyn backend coordinate by coordinate.
 """
 
 from __future__ import annotations
@@ -17,11 +18,13 @@ import numba
 import numpy as np
 from numba import njit
 
-from cosim.errors import CapabilityError, StepError
+from cosim.errors import StepError
 from models.biped_forces import (
     C_FORCES,
     C_SPLIT,
     N_COORDINATES,
+    N_MOTORS,
+    Q_MOTORS,
     evaluate_with,
     kernel_cache_dir,
     leg_trig,
@@ -29,7 +32,7 @@ from models.biped_forces import (
     update_anchors_with,
 )
 from models.biped_params import BipedParameters
-from models.biped_physics import BipedPhysics, PhysicsState
+from models.plant_physics import PlantPhysics
 
 # inlines the force law: cached by the hash of both files (see kernel_cache_dir)
 _CACHE_DIR_OUTSIDE = numba.config.CACHE_DIR
@@ -138,8 +141,8 @@ def accelerations_with(y: np.ndarray, ctx: np.ndarray, d: np.ndarray, out: np.nd
     _back(out, 2, ax, az, left)
     _back(out, 4, ax, az, right)
     split = ctx[C_SPLIT] > 0.5
-    for j in range(6):
-        out[6 + j] = 0.0 if split else ctx[fo + 6 + j] / d[D_JM]
+    for j in range(N_MOTORS):
+        out[Q_MOTORS + j] = 0.0 if split else ctx[fo + Q_MOTORS + j] / d[D_JM]
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -190,31 +193,28 @@ def rk44(y: np.ndarray, ctx: np.ndarray, d: np.ndarray, h: float, n: int,
 numba.config.CACHE_DIR = _CACHE_DIR_OUTSIDE
 
 
-class BipedCompiled(BipedPhysics):
-    """Drop-in replacement of :class:`BipedPhysics` (same accessors, same state snapshots)."""
+class CompiledPhysics(PlantPhysics):
+    """The biped's equations in closed form, integrated by compiled RK44 in one call per step."""
 
-    def _build(self) -> None:
-        self._dyn = pack_inertia(self.params, self.split)
+    def __init__(self, params: BipedParameters, split: bool = False) -> None:
+        super().__init__(params, split)
+        self._inertia = pack_inertia(params, split)
         self._y = np.zeros(2 * N_COORDINATES)
-        self._acc_out = np.zeros(N_COORDINATES)
-        self._work = np.zeros(6 * 2 * N_COORDINATES + N_COORDINATES)
+        self._acc = np.zeros(N_COORDINATES)
+        self._scratch = np.zeros(6 * 2 * N_COORDINATES + N_COORDINATES)  # rk44's stage arrays
 
     def advance(self, step: float) -> None:
         n = self.steps_for(step)
-        if not rk44(self._y, self._ctx, self._dyn, step / n, n, self._acc_out, self._work):
+        if not rk44(self._y, self._ctx, self._inertia, step / n, n, self._acc, self._scratch):
             raise StepError("the state became non-finite", unit="physics", time=self.time)
         self.time += step
 
-    def _refresh_aux(self) -> None:
-        accelerations(self._y, self._ctx, self._dyn, self._acc_out)
+    def _write_state(self, q: np.ndarray, qd: np.ndarray) -> None:
+        self._y[:N_COORDINATES] = q
+        self._y[N_COORDINATES:] = qd
 
-    def set_state(self, state: PhysicsState) -> None:
-        self._y[:N_COORDINATES] = state.q
-        self._y[N_COORDINATES:] = state.qd
-        self.time = state.time
-        self._u[:] = state.inputs
-        self._restore_anchors(state)
-        self._refresh_aux()
+    def _refresh(self) -> None:
+        accelerations(self._y, self._ctx, self._inertia, self._acc)
 
     def coordinates(self) -> np.ndarray:
         return self._y[:N_COORDINATES]
@@ -223,8 +223,4 @@ class BipedCompiled(BipedPhysics):
         return self._y[N_COORDINATES:]
 
     def accelerations(self) -> np.ndarray:
-        return self._acc_out
-
-    def tree_foot_position(self, leg: int) -> np.ndarray:
-        raise CapabilityError("tree kinematics exist only in the Exudyn backend", unit="physics",
-                              time=self.time)
+        return self._acc
