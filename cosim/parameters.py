@@ -1,4 +1,6 @@
-"""Parameter files: TOML tables whose leaves are ``{ value, unit, source }`` records in SI units.
+"""Parameter files: TOML tables whose leaves are ``{ value, unit, source }`` records in SI units,
+with an optional ``range = [lo, hi]``: the plausible interval of an estimate (the prior of
+calibration and sensitivity studies), checked to hold the value when the file is read.
 
 Both models and controllers read the same file (the leg geometry is data), so the reader lives
 in the engine and knows nothing about robots; a caller states what it requires with
@@ -18,11 +20,13 @@ from cosim.toml_file import read_toml
 
 @dataclass(frozen=True)
 class Quantity:
-    """One parameter: a value (number or nested list of numbers), its SI unit and its source."""
+    """One parameter: a value (number or nested list of numbers), its SI unit, its source and,
+    for an estimate, its plausible range ``(lo, hi)`` in the same unit."""
 
     value: Any
     unit: str
     source: str
+    range: tuple[float, float] | None = None
 
 
 class ParameterSet:
@@ -87,7 +91,7 @@ class ParameterSet:
         entries = dict(self._entries)
         for key, value in overrides.items():
             old = self.quantity(key)
-            entries[key] = Quantity(value, old.unit, f"override (was {old.value!r})")
+            entries[key] = Quantity(value, old.unit, f"override (was {old.value!r})", old.range)
         return ParameterSet(entries, self.origin)
 
     def as_dict(self) -> dict[str, Any]:
@@ -96,7 +100,8 @@ class ParameterSet:
 
 
 def load_parameters(path: str | Path) -> ParameterSet:
-    """Read a parameter file; every leaf must be a table with ``value``, ``unit`` and ``source``."""
+    """Read a parameter file; every leaf must be a table with ``value``, ``unit`` and ``source``
+    (and may have a ``range``)."""
     path = Path(path)
     data = read_toml(path, ParameterFileError, "no such parameter file")
     entries: dict[str, Quantity] = {}
@@ -112,7 +117,7 @@ def _collect(table: dict[str, Any], prefix: str, origin: str, out: dict[str, Qua
                 f"{origin}: key '{key}' must be a table with value, unit and source"
             )
         if "value" in item:
-            extra = set(item) - {"value", "unit", "source"}
+            extra = set(item) - {"value", "unit", "source", "range"}
             if extra:
                 raise ParameterFileError(
                     f"{origin}: key '{key}' has unknown fields {sorted(extra)}"
@@ -120,9 +125,27 @@ def _collect(table: dict[str, Any], prefix: str, origin: str, out: dict[str, Qua
             for field_name in ("unit", "source"):
                 if not isinstance(item.get(field_name), str):
                     raise ParameterFileError(f"{origin}: key '{key}' needs a string '{field_name}'")
-            out[key] = Quantity(item["value"], item["unit"], item["source"])
+            bounds = _range(item, origin, key) if "range" in item else None
+            out[key] = Quantity(item["value"], item["unit"], item["source"], bounds)
         else:
             _collect(item, f"{key}.", origin, out)
+
+
+def _range(item: dict[str, Any], origin: str, key: str) -> tuple[float, float]:
+    """The leaf's ``range = [lo, hi]``, checked: two numbers, lo <= hi, the value inside."""
+    bounds = item["range"]
+    if (not isinstance(bounds, list) or len(bounds) != 2
+            or any(isinstance(b, bool) or not isinstance(b, int | float) for b in bounds)):
+        raise ParameterFileError(
+            f"{origin}: key '{key}' has range {bounds!r}, expected [lo, hi] (two numbers)")
+    lo, hi = float(bounds[0]), float(bounds[1])
+    if not lo <= hi:
+        raise ParameterFileError(f"{origin}: key '{key}' has range [{lo}, {hi}] with lo > hi")
+    for x in _flatten_numbers(item["value"], origin, key):
+        if not lo <= x <= hi:
+            raise ParameterFileError(
+                f"{origin}: key '{key}' = {x} {item['unit']} is outside its range [{lo}, {hi}]")
+    return lo, hi
 
 
 def _flatten_numbers(value: Any, origin: str, key: str) -> list[float]:

@@ -164,10 +164,12 @@ def tendon_motor_model(params: MotorParameters | str | Path = PAPER_BIPED) -> Na
 
 def _max_stable_substep(p: list[ca.SX]) -> ca.SX:
     """:meth:`MotorParameters.max_stable_substep` (without inductance) as an expression."""
-    _, _, res, _, kt, jr, i0, bv, wf, n, eta, rs, k, c, _ = p
+    _, v_max, res, _, kt, jr, i0, bv, wf, n, eta, rs, k, c, _, eta_b, p_s, _ = p
     j = n**2 * jr
-    damping = eta * n**2 * (bv + kt * i0 / wf)
-    damping = damping + eta * n**2 * kt**2 / res
+    gain = 1.0 / eta_b
+    damping = gain * n**2 * (bv + kt * i0 / wf)
+    damping = damping + gain * n**2 * kt**2 / res
+    damping = damping + (n * kt * v_max / res) ** 2 * 0.5 * (gain - eta) / p_s
     damping = damping + c * rs**2
     return 0.5 * ca.fmin(j / damping, ca.sqrt(j / ca.fmax(k * rs**2, 1e-300)))
 

@@ -19,7 +19,11 @@ import numba
 import numpy as np
 from numba import njit
 
+from models import tendon_motor_law
 from models.biped_params import BipedParameters
+from models.tendon_motor_law import moved_anchor, stick_friction, tendon_motor
+
+_LAW_FILE = tendon_motor_law.__file__
 
 
 def kernel_cache_dir(*callers: str | Path) -> str:
@@ -35,7 +39,7 @@ def kernel_cache_dir(*callers: str | Path) -> str:
     picks a function's cache location when it is decorated) and restores it after, as this
     module, compiled_physics.py and exudyn_callback.py do."""
     digest = hashlib.sha256()
-    for path in (__file__, *callers):
+    for path in (__file__, _LAW_FILE, *callers):
         digest.update(Path(path).read_bytes())
     base = numba.config.CACHE_DIR or os.path.join(os.path.dirname(__file__), "__pycache__")
     if not _writable(base):  # e.g. a read-only site-packages: the user's cache instead
@@ -79,7 +83,7 @@ N_AUX = 34
 # indices into the packed parameter vector
 (P_L1, P_L2, P_RF, P_HMIN, P_HMAX, P_KMIN, P_KMAX, P_KLIM, P_DLIM, P_RS, P_R, P_KT, P_I0, P_BV,
  P_WF, P_K, P_C, P_SLACK, P_ETA, P_N, P_FCX, P_BX, P_VX, P_HH, P_KG, P_AG, P_GH, P_KC, P_AC, P_MU,
- P_KS, P_DS, P_SIZE) = range(33)
+ P_KS, P_DS, P_ETAB, P_PSW, P_VF, P_BRAKE, P_TC, P_KB, P_DB, P_BH, P_BK, P_SIZE) = range(42)
 
 
 def pack_parameters(p: BipedParameters) -> np.ndarray:
@@ -101,6 +105,11 @@ def pack_parameters(p: BipedParameters) -> np.ndarray:
                                         p.contact_dissipation)
     vec[P_MU] = p.friction_coefficient
     vec[P_KS], vec[P_DS] = p.stick_stiffness, p.stick_damping
+    vec[P_ETAB], vec[P_PSW] = p.gear_efficiency_back, p.efficiency_switch_power
+    vec[P_VF], vec[P_BRAKE] = p.pwm_max_voltage, 1.0 if p.decay_mode == "brake" else 0.0
+    vec[P_TC], vec[P_KB], vec[P_DB] = (p.gear_coulomb_torque, p.gear_stick_stiffness,
+                                       p.gear_stick_damping)
+    vec[P_BH], vec[P_BK] = p.hip_damping, p.knee_damping
     return vec
 
 
@@ -127,15 +136,6 @@ def _hunt_crossley(pen: float, dpen: float, k: float, a: float) -> float:
     return f if f > 0.0 else 0.0
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _tension(s: float, ds: float, k: float, c: float) -> float:
-    """Slack-able tendon: k s + c ds while stretched, clipped at zero; never pushes (N)."""
-    if s <= 0.0:
-        return 0.0
-    t = k * s + c * ds
-    return t if t > 0.0 else 0.0
-
-
 # layout of the context vector: one array so that a call from Python pays for two arguments only
 C_INPUTS = 0
 C_PARAMS = C_INPUTS + N_MOTORS
@@ -144,7 +144,9 @@ C_SPLIT = C_ARMS + 6
 C_FORCES = C_SPLIT + 1
 C_AUX = C_FORCES + N_COORDINATES
 C_ANCHOR = C_AUX + N_AUX
-C_SIZE = C_ANCHOR + 2
+"""friction anchors: the slip coordinate of each foot (2, m), then each gearhead's angle (6, rad)"""
+C_GEAR_ANCHOR = C_ANCHOR + 2
+C_SIZE = C_GEAR_ANCHOR + N_MOTORS
 
 
 def make_context(p: BipedParameters, split: bool) -> np.ndarray:
@@ -198,9 +200,9 @@ def evaluate_with(y: np.ndarray, ctx: np.ndarray, trig: tuple) -> None:
         ik = ih + 1
         qh, qk, dqh, dqk = y[ih], y[ik], y[n + ih], y[n + ik]
         ctx[fo + ih] += _stop_torque(qh, dqh, ctx[pp + P_HMIN], ctx[pp + P_HMAX],
-                                     ctx[pp + P_KLIM], ctx[pp + P_DLIM])
+                                     ctx[pp + P_KLIM], ctx[pp + P_DLIM]) - ctx[pp + P_BH] * dqh
         ctx[fo + ik] += _stop_torque(qk, dqk, ctx[pp + P_KMIN], ctx[pp + P_KMAX],
-                                     ctx[pp + P_KLIM], ctx[pp + P_DLIM])
+                                     ctx[pp + P_KLIM], ctx[pp + P_DLIM]) - ctx[pp + P_BK] * dqk
         dphi = dqh - dqk
         sh, ch, sp, cp = leg_trig_of(trig, leg)
         fx, fz, fn, slip = _foot(y, ctx, leg, trig)
@@ -235,14 +237,15 @@ def evaluate_with(y: np.ndarray, ctx: np.ndarray, trig: tuple) -> None:
                 current = 0.0
             else:
                 th, dth = y[Q_MOTORS + j], y[n + Q_MOTORS + j]
-                rs, kt = ctx[pp + P_RS], ctx[pp + P_KT]
-                tension = _tension(rs * th - exc - ctx[pp + P_SLACK], rs * dth - dexc,
-                                   ctx[pp + P_K], ctx[pp + P_C])
-                wm = ctx[pp + P_N] * dth
-                current = (uj - kt * wm) / ctx[pp + P_R]
-                tau_m = (kt * current - kt * ctx[pp + P_I0] * math.tanh(wm / ctx[pp + P_WF])
-                         - ctx[pp + P_BV] * wm)
-                ctx[fo + Q_MOTORS + j] = ctx[pp + P_ETA] * ctx[pp + P_N] * tau_m - rs * tension
+                stick = stick_friction(th, dth, ctx[C_GEAR_ANCHOR + j], ctx[pp + P_TC],
+                                       ctx[pp + P_KB], ctx[pp + P_DB])
+                torque, _, tension, current = tendon_motor(
+                    uj, th, dth, exc, dexc, 0.0, False, stick, ctx[pp + P_VF],
+                    ctx[pp + P_BRAKE], ctx[pp + P_R], 1.0, ctx[pp + P_KT], ctx[pp + P_I0],
+                    ctx[pp + P_BV], ctx[pp + P_WF], ctx[pp + P_N], ctx[pp + P_ETA],
+                    ctx[pp + P_ETAB], ctx[pp + P_PSW], ctx[pp + P_RS], ctx[pp + P_K],
+                    ctx[pp + P_C], ctx[pp + P_SLACK])
+                ctx[fo + Q_MOTORS + j] = torque
             ctx[xo + A_TENSION + j] = tension
             ctx[xo + A_CURRENT + j] = current
             ctx[fo + ih] += ah * tension
@@ -251,11 +254,12 @@ def evaluate_with(y: np.ndarray, ctx: np.ndarray, trig: tuple) -> None:
 
 @njit(cache=True, error_model="numpy")
 def update_anchors(state: np.ndarray, ctx: np.ndarray, reset: bool) -> None:
-    """Move each foot's friction anchor between integration steps (elastic-plastic friction).
+    """Move the friction anchors between integration steps (elastic-plastic friction).
 
-    Out of contact (or with ``reset``) the anchor sits at the foot's slip coordinate; in contact
-    it stays put while the stick spring holds, and is dragged along so that the spring force
-    equals mu F_n while the foot slides.
+    Feet: out of contact (or with ``reset``) the anchor sits at the foot's slip coordinate; in
+    contact it stays put while the stick spring holds, and is dragged along so that the spring
+    force equals mu F_n while the foot slides. Gearheads: the same with the breakaway torque as
+    the limit (:func:`tendon_motor_law.moved_anchor`).
     """
     update_anchors_with(state, ctx, reset, leg_trig(state))
 
@@ -276,6 +280,10 @@ def update_anchors_with(y: np.ndarray, ctx: np.ndarray, reset: bool, trig: tuple
             ctx[a] = slip - reach
         elif stretch < -reach:
             ctx[a] = slip + reach
+    tc, kb = ctx[C_PARAMS + P_TC], ctx[C_PARAMS + P_KB]
+    for j in range(N_MOTORS):
+        a = C_GEAR_ANCHOR + j
+        ctx[a] = moved_anchor(y[Q_MOTORS + j], ctx[a], tc, kb, reset)
 
 
 @njit(cache=True, error_model="numpy", inline="always")

@@ -38,7 +38,7 @@ _SPEC: dict[str, tuple[str, str, float | None, float | None]] = {
     "motor_viscous_friction": ("motor.viscous_friction", "N*m*s/rad", 0.0, None),
     "motor_friction_velocity": ("motor.friction_velocity", "rad/s", _POSITIVE, None),
     "pwm_max_count": ("pwm.max_count", "1", 1.0, None),
-    "pwm_max_voltage": ("pwm.max_voltage", "V", 0.0, 1000.0),
+    "pwm_max_voltage": ("pwm.max_voltage", "V", _POSITIVE, 1000.0),
     "tendon_stiffness": ("tendon.stiffness", "N/m", 0.0, None),
     "tendon_damping": ("tendon.damping", "N*s/m", 0.0, None),
     "tendon_slack": ("tendon.slack", "m", -0.1, 0.5),
@@ -66,7 +66,16 @@ _SPEC: dict[str, tuple[str, str, float | None, float | None]] = {
     "stick_stiffness": ("ground.stick_stiffness", "N/m", 0.0, None),
     "stick_damping": ("ground.stick_damping", "N*s/m", 0.0, None),
     "internal_step": ("simulation.internal_step", "s", 1e-7, 0.1),
+    "gear_efficiency_back": ("gearhead.efficiency_back", "1", _POSITIVE, 1.0),
+    "efficiency_switch_power": ("gearhead.efficiency_switch_power", "W", _POSITIVE, None),
+    "gear_coulomb_torque": ("gearhead.coulomb_torque", "N*m", 0.0, None),
+    "gear_stick_stiffness": ("gearhead.stick_stiffness", "N*m/rad", 0.0, None),
+    "gear_stick_damping": ("gearhead.stick_damping", "N*m*s/rad", 0.0, None),
+    "hip_damping": ("joints.hip_damping", "N*m*s/rad", 0.0, None),
+    "knee_damping": ("joints.knee_damping", "N*m*s/rad", 0.0, None),
 }
+DECAY_MODES = ("brake", "coast")
+"""What the motor driver does at PWM off: short the terminals, or leave them open."""
 
 
 @dataclass(frozen=True)
@@ -121,7 +130,15 @@ class BipedParameters:
     stick_stiffness: float
     stick_damping: float
     internal_step: float
+    gear_efficiency_back: float
+    efficiency_switch_power: float
+    gear_coulomb_torque: float
+    gear_stick_stiffness: float
+    gear_stick_damping: float
+    hip_damping: float
+    knee_damping: float
     moment_arms: tuple[tuple[float, float], ...]
+    decay_mode: str = "brake"
 
     @property
     def routing(self) -> np.ndarray:
@@ -135,11 +152,13 @@ class BipedParameters:
 
     @property
     def reflected_damping(self) -> float:
-        """Torque per output speed of an unpowered motor, eta N^2 (k_t^2/R + b_v) (N m s/rad)."""
+        """Torque per output speed of an unpowered, braking motor back-driven fast enough that
+        the gearhead is fully in its back-driven regime: N^2 (k_t^2/R + b_v) / eta_b
+        (N m s/rad); a coasting motor loses the k_t^2/R part."""
         kt = self.torque_constant
-        return self.gear_efficiency * self.gear_ratio**2 * (
-            kt * kt / self.terminal_resistance + self.motor_viscous_friction
-        )
+        electrical = kt * kt / self.terminal_resistance if self.decay_mode == "brake" else 0.0
+        return self.gear_ratio**2 * (electrical + self.motor_viscous_friction) / (
+            self.gear_efficiency_back)
 
     @property
     def total_mass(self) -> float:
@@ -160,9 +179,12 @@ class BipedParameters:
             raise ParameterFileError(f"{origin}: joint_limits.knee_min must be < knee_max")
         if self.thigh_com > self.thigh_length or self.shank_com > self.shank_length:
             raise ParameterFileError(f"{origin}: mass.*_com must lie within the segment length")
+        if self.decay_mode not in DECAY_MODES:
+            raise ParameterFileError(f"{origin}: pwm.decay_mode must be one of {DECAY_MODES}, "
+                                     f"got {self.decay_mode!r}")
         for f in fields(self):
             value = getattr(self, f.name)
-            if f.name != "moment_arms" and not np.isfinite(value):
+            if f.name not in ("moment_arms", "decay_mode") and not np.isfinite(value):
                 raise ParameterFileError(f"{origin}: {f.name} = {value} is not finite")
 
 
@@ -174,6 +196,11 @@ def load_biped_parameters(source: str | Path | ParameterSet) -> BipedParameters:
         values[name] = float(params.require(key, unit, minimum=lo, maximum=hi))
     arms = params.require("routing.moment_arms", "m", minimum=-0.2, maximum=0.2, shape=(3, 2))
     values["moment_arms"] = tuple(tuple(float(x) for x in row) for row in arms)
+    decay = params.quantity("pwm.decay_mode")
+    if decay.unit != "1":
+        raise ParameterFileError(
+            f"{params.origin}: key 'pwm.decay_mode' has unit '{decay.unit}', expected '1'")
+    values["decay_mode"] = decay.value
     out = BipedParameters(**values)
     out.validate(params.origin)
     return out

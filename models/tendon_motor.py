@@ -1,29 +1,18 @@
-"""One tendon-motor unit (DC motor + gearhead + spool + slack-able series-elastic tendon).
+"""One tendon-motor unit (DC motor on a PWM driver + gearhead + spool + slack-able tendon).
 
-The same equations exist three times, kept equal by tests: CasADi SX expressions
-(:func:`tendon_motor_dae`, reusable for a native FMU through :func:`fill_dae_builder`), a numpy
-reference (:func:`rhs_numpy`, :func:`outputs_numpy`), and the unit :class:`TendonMotorUnit` that
-integrates six of them (M1..M3 of both legs) with fixed-step RK4.
+The law is written once, in :mod:`models.tendon_motor_law` (compiled, shared with the plant's
+force law); the unit :class:`TendonMotorUnit` integrates six of them (M1..M3 of both legs) with
+fixed-step RK4 through :mod:`models.tendon_motor_kernel`. For native FMUs the same law exists as
+CasADi SX expressions (:func:`tendon_motor_dae`, :func:`fill_dae_builder`), held to the compiled
+law on random states by tests/models/test_tendon_motor.py.
 
-Equations (SI; motor quantities at the motor shaft, mechanical states at the gearhead output):
-
-- supply:   ``V = V_max * clip(pwm, 0, pwm_max) / pwm_max``; pwm 0 means 0 V across the
-  terminals (driver shorts the winding), so an unpowered motor brakes through back-EMF.
-- electrical: ``L di/dt = V - R i - k_t N omega`` (back-EMF constant = k_t in SI);
-  with ``L = 0`` the current is algebraic, ``i = (V - k_t N omega) / R``.
-- friction at the motor shaft: ``tau_f = b_v N omega + k_t i_0 tanh(N omega / w_f)``
-  (viscous plus Coulomb friction equal to the no-load-current torque, regularised below the
-  motor speed ``w_f``).
-- mechanics at the output: ``N^2 J_r domega/dt = eta N (k_t i - tau_f) - r_s T``;
-  ``dtheta/dt = omega``. Rotor inertia is reflected by ``N^2``; efficiency ``eta`` scales the
-  transmitted motor torque in both power directions (one constant, no mode switch).
-- tendon: stretch ``s = r_s theta - e - slack`` where ``e = sum_j R_ij q_j`` is the tendon
-  excursion at the joints (shortening of the tendon path, m, with the moment arms ``R`` of
-  ``routing.moment_arms``) and ``theta`` winds the tendon onto the spool;
-  ``T = k s + c ds/dt`` if ``s > 0`` and that is positive, else ``T = 0`` (slack, never pushes).
-
-Within one step the excursion input is extrapolated with its rate, ``e(t0 + tau) = e + de/dt tau``,
-so the stretch rate seen by the damper equals the rate the plant reports.
+The unit's supply ``V = V_max * clip(pwm, 0, pwm_max) / pwm_max`` (duty ``pwm / pwm_max``) feeds
+the law with ``V_full = V_max``; its mechanics at the gearhead output are
+``N^2 J_r domega/dt = torque``, ``dtheta/dt = omega`` with the law's output torque. The gearhead's
+stick friction needs an anchor state that the unit does not carry: it runs without it (the plant's
+monolithic mode has it). Within one step the excursion input is extrapolated with its rate,
+``e(t0 + tau) = e + de/dt tau``, so the stretch rate seen by the damper equals the rate the plant
+reports.
 """
 
 from __future__ import annotations
@@ -67,6 +56,9 @@ class MotorParameters:
     tendon_stiffness: float = 20000.0  # N/m
     tendon_damping: float = 20.0  # N*s/m
     tendon_slack: float = 0.0  # m
+    gear_efficiency_back: float = 0.667  # 1, back-driven
+    efficiency_switch_power: float = 1.0  # W
+    brake: float = 1.0  # 1: the driver shorts the winding at PWM off, 0: it leaves it open
 
     @classmethod
     def from_parameter_set(cls, params: ParameterSet | str | Path = PAPER_BIPED,
@@ -93,6 +85,11 @@ class MotorParameters:
             tendon_stiffness=ps.require("tendon.stiffness", "N/m", minimum=0.0),
             tendon_damping=ps.require("tendon.damping", "N*s/m", minimum=0.0),
             tendon_slack=ps.require("tendon.slack", "m"),
+            gear_efficiency_back=ps.require("gearhead.efficiency_back", "1", minimum=1e-6,
+                                            maximum=1.0),
+            efficiency_switch_power=ps.require("gearhead.efficiency_switch_power", "W",
+                                               minimum=1e-12),
+            brake=_brake(ps),
         )
         return cls(**{f.name: float(getattr(values, f.name)) for f in fields(cls)})
 
@@ -113,16 +110,29 @@ class MotorParameters:
         """Half the fastest time constant of the unit's ODE (s): a safe RK4 sub-step."""
         n, r, kt = self.gear_ratio, self.spool_radius, self.torque_constant
         j = self.reflected_inertia
-        damping = self.gear_efficiency * n**2 * (
+        gain = 1.0 / self.gear_efficiency_back  # the largest gearhead gain
+        damping = gain * n**2 * (
             self.viscous_friction + kt * self.no_load_current / self.friction_velocity
         )
         if not self.has_inductance:
-            damping += self.gear_efficiency * n**2 * kt**2 / self.terminal_resistance
+            damping += gain * n**2 * kt**2 / self.terminal_resistance
+            stall = kt * self.supply_voltage / self.terminal_resistance  # motor torque, N m
+            damping += (n * stall) ** 2 * 0.5 * (gain - self.gear_efficiency) / (
+                self.efficiency_switch_power)
         damping += self.tendon_damping * r**2
         taus = [j / damping, math.sqrt(j / max(self.tendon_stiffness * r**2, 1e-300))]
         if self.has_inductance:
             taus.append(self.terminal_inductance / self.terminal_resistance)
         return 0.5 * min(taus)
+
+
+def _brake(ps: ParameterSet) -> float:
+    """1.0 if the driver brakes at PWM off, 0.0 if it coasts (``pwm.decay_mode``)."""
+    mode = ps.quantity("pwm.decay_mode").value
+    if mode not in ("brake", "coast"):
+        raise InputError(f"{ps.origin}: pwm.decay_mode must be 'brake' or 'coast', got {mode!r}",
+                         variable="pwm.decay_mode")
+    return 1.0 if mode == "brake" else 0.0
 
 
 def _motor_parameters(params: MotorParameters | ParameterSet | str | Path,
@@ -138,7 +148,8 @@ PARAMETER_UNITS: dict[str, str] = {
     "terminal_inductance": "H", "torque_constant": "N*m/A", "rotor_inertia": "kg*m^2",
     "no_load_current": "A", "viscous_friction": "N*m*s/rad", "friction_velocity": "rad/s",
     "gear_ratio": "1", "gear_efficiency": "1", "spool_radius": "m", "tendon_stiffness": "N/m",
-    "tendon_damping": "N*s/m", "tendon_slack": "m",
+    "tendon_damping": "N*s/m", "tendon_slack": "m", "gear_efficiency_back": "1",
+    "efficiency_switch_power": "W", "brake": "1",
 }
 INPUT_NAMES: tuple[str, ...] = ("pwm", "excursion", "excursion_rate")
 INPUT_UNITS: tuple[str, ...] = ("1", "m", "m/s")
@@ -150,35 +161,40 @@ def _state_names(has_inductance: bool) -> tuple[str, ...]:
     return ("theta", "omega", "current_state") if has_inductance else ("theta", "omega")
 
 
-# -- the equations, written once for any array-like backend ------------------------------------
+# -- the law as CasADi expressions (checked against models.tendon_motor_law) -----------------
 class _Backend:
-    """The few functions whose spelling differs between CasADi and numpy."""
+    """The few functions the expressions call, for CasADi symbols."""
 
     def __init__(self, fmin, fmax, tanh, where) -> None:
         self.fmin, self.fmax, self.tanh, self.where = fmin, fmax, tanh, where
 
 
 _CASADI = _Backend(ca.fmin, ca.fmax, ca.tanh, lambda c, a, b: ca.if_else(c, a, b))
-_NUMPY = _Backend(np.minimum, np.maximum, np.tanh, np.where)
 
 
 def _equations(b: _Backend, x: Sequence[Any], u: Sequence[Any], p: Sequence[Any],
                has_inductance: bool) -> tuple[list[Any], list[Any]]:
-    """(state derivatives, outputs [tension, current, motor_speed]) of one unit or a vector."""
-    pwm_max, v_max, res, ind, kt, jr, i0, bv, wf, n, eta, rs, k, c, slack = p
+    """(state derivatives, outputs [tension, current, motor_speed]) of one unit: the law of
+    :func:`models.tendon_motor_law.tendon_motor` without gearhead stick, in CasADi symbols."""
+    (pwm_max, v_max, res, ind, kt, jr, i0, bv, wf, n, eta, rs, k, c, slack, eta_b, p_s,
+     brake) = p
     theta, omega = x[0], x[1]
     pwm, exc, exc_rate = u
     voltage = v_max * b.fmin(b.fmax(pwm, 0.0), pwm_max) / pwm_max
     motor_omega = n * omega
-    current = x[2] if has_inductance else (voltage - kt * motor_omega) / res
+    emf = kt * motor_omega
+    drive = brake * (voltage - emf) + (1.0 - brake) * (voltage / v_max) * (v_max - emf)
+    current = x[2] if has_inductance else drive / res
     stretch = rs * theta - exc - slack
     stretch_rate = rs * omega - exc_rate
     tension = b.where(stretch > 0.0, b.fmax(k * stretch + c * stretch_rate, 0.0), 0.0)
-    friction = bv * motor_omega + kt * i0 * b.tanh(motor_omega / wf)
-    domega = (eta * n * (kt * current - friction) - rs * tension) / (n * n * jr)
+    tau_m = kt * current - kt * i0 * b.tanh(motor_omega / wf) - bv * motor_omega
+    back = 1.0 / eta_b
+    gain = 0.5 * (eta + back) - 0.5 * (back - eta) * b.tanh(tau_m * motor_omega / p_s)
+    domega = (gain * n * tau_m + 0.0 - rs * tension) / (n * n * jr)
     dx = [omega, domega]
     if has_inductance:
-        dx.append((voltage - res * current - kt * motor_omega) / ind)
+        dx.append((drive - res * current) / ind)
     return dx, [tension, current, omega]
 
 
@@ -314,31 +330,40 @@ def _packed(fun: ca.Function) -> ca.Function:
     return ca.Function(f"{fun.name()}_packed", [v], [ca.vec(fun(*args))])
 
 
-# -- numpy reference --------------------------------------------------------------------------
-def rhs_numpy(x: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.ndarray:
+# -- reference: the compiled law, one unit per column ----------------------------------------
+def rhs_reference(x: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.ndarray:
     """dx/dt of one unit (x (nx,), u (3,)) or of many (x (nx, m), u (3, m)); p (np,)."""
-    has_l = x.shape[0] == 3
-    dx, _ = _equations(_NUMPY, list(x), list(u), list(p), has_l)
-    return np.array(np.broadcast_arrays(*dx), dtype=float)
+    return _columns(kernel.derivatives, x, u, p)
 
 
-def outputs_numpy(x: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """[tension, current, motor_speed] of one unit or of many (same shapes as rhs_numpy)."""
-    has_l = x.shape[0] == 3
-    _, y = _equations(_NUMPY, list(x), list(u), list(p), has_l)
-    return np.array(np.broadcast_arrays(*y), dtype=float)
+def outputs_reference(x: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """[tension, current, motor_speed] of one unit or of many (same shapes as rhs_reference)."""
+    xs = np.atleast_2d(np.asarray(x, float).T).T
+    us = np.atleast_2d(np.asarray(u, float).T).T
+    y = kernel.outputs(np.ascontiguousarray(xs), *(np.ascontiguousarray(r) for r in us),
+                       np.asarray(p, float))
+    return y if np.ndim(x) == 2 else y[:, 0]
 
 
-def rk4_numpy(x: np.ndarray, u: np.ndarray, p: np.ndarray, h: float, substeps: int) -> np.ndarray:
-    """Reference RK4 over one step ``h`` with ``substeps`` sub-steps (excursion extrapolated)."""
+def _columns(fun, x: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.ndarray:
+    xs = np.ascontiguousarray(np.atleast_2d(np.asarray(x, float).T).T)
+    us = np.ascontiguousarray(np.atleast_2d(np.asarray(u, float).T).T)
+    out = fun(xs, us, np.asarray(p, float))
+    return out if np.ndim(x) == 2 else out[:, 0]
+
+
+def rk4_reference(x: np.ndarray, u: np.ndarray, p: np.ndarray, h: float,
+                  substeps: int) -> np.ndarray:
+    """Reference RK4 over one step ``h`` with ``substeps`` sub-steps (excursion extrapolated),
+    written in Python over :func:`rhs_reference`."""
     hs = h / substeps
     x = np.array(x, dtype=float)
     pwm, e, de = (np.asarray(v, dtype=float) for v in u)
     for _ in range(substeps):
-        k1 = rhs_numpy(x, np.array([pwm, e, de]), p)
-        k2 = rhs_numpy(x + hs / 2 * k1, np.array([pwm, e + de * hs / 2, de]), p)
-        k3 = rhs_numpy(x + hs / 2 * k2, np.array([pwm, e + de * hs / 2, de]), p)
-        k4 = rhs_numpy(x + hs * k3, np.array([pwm, e + de * hs, de]), p)
+        k1 = rhs_reference(x, np.array([pwm, e, de]), p)
+        k2 = rhs_reference(x + hs / 2 * k1, np.array([pwm, e + de * hs / 2, de]), p)
+        k3 = rhs_reference(x + hs / 2 * k2, np.array([pwm, e + de * hs / 2, de]), p)
+        k4 = rhs_reference(x + hs * k3, np.array([pwm, e + de * hs, de]), p)
         x = x + hs / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
         e = e + de * hs
     return x
@@ -348,7 +373,8 @@ def rk4_numpy(x: np.ndarray, u: np.ndarray, p: np.ndarray, h: float, substeps: i
 _EXPOSED = ("tendon_stiffness", "tendon_damping", "tendon_slack", "spool_radius",
             "gear_ratio", "gear_efficiency", "terminal_resistance", "terminal_inductance",
             "torque_constant", "rotor_inertia", "no_load_current", "viscous_friction",
-            "friction_velocity", "supply_voltage")
+            "friction_velocity", "supply_voltage", "gear_efficiency_back",
+            "efficiency_switch_power", "brake")
 
 
 class TendonMotorUnit(PythonUnit):
@@ -477,7 +503,7 @@ class TendonMotorUnit(PythonUnit):
         if self.backend == "numba":
             y = kernel.outputs(self._x, pwm, exc, rate, self._p)
         else:
-            y = outputs_numpy(self._x, np.array([pwm, exc, rate]), self._p)
+            y = outputs_reference(self._x, np.array([pwm, exc, rate]), self._p)
         for row, vrs in zip(y, self._vr_out, strict=True):
             for vr, value in zip(vrs, row, strict=True):
                 self.values[vr] = float(value)

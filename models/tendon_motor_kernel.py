@@ -1,40 +1,40 @@
-"""Compiled (numba) RK4 of several tendon-motor units: the fast path of ``TendonMotorUnit``.
+"""Compiled (numba) RK4 of several tendon-motor units: the integrator of ``TendonMotorUnit``.
 
-The equations are those of ``models.tendon_motor._equations`` written for scalars, in the same
-order of operations as the numpy reference so the two agree to rounding (tests hold them to
-1e-12). A CasADi call costs ~50-300 us here for a few hundred flops; this kernel costs a few us.
+Each unit evaluates the one tendon-motor law (:func:`models.tendon_motor_law.tendon_motor`,
+which the plant's force law calls too), without gearhead stick: the unit carries no stick
+anchor. A CasADi call costs ~50-300 us here for a few hundred flops; this kernel costs a few us.
 Parameter vector order: ``models.tendon_motor.PARAMETER_NAMES``.
 """
 
 from __future__ import annotations
 
-import math
-
+import numba
 import numpy as np
 from numba import njit
 
+from models.biped_forces import kernel_cache_dir
+from models.tendon_motor_law import tendon_motor
 
-@njit(cache=True)
+# inlines the law: cached by the hash of the law's file and this one (see kernel_cache_dir)
+_CACHE_DIR_OUTSIDE = numba.config.CACHE_DIR
+numba.config.CACHE_DIR = kernel_cache_dir(__file__)
+
+
+@njit(cache=True, error_model="numpy")
 def motor(theta: float, omega: float, current_state: float, pwm: float, exc: float, rate: float,
           p: np.ndarray, has_l: bool) -> tuple[float, float, float, float, float]:
     """(dtheta, domega, dcurrent, tension, current) of one unit; ``dcurrent`` is 0 without L."""
     pwm_max, v_max, res, ind, kt, jr = p[0], p[1], p[2], p[3], p[4], p[5]
     i0, bv, wf, n, eta, rs, k, c, slack = p[6], p[7], p[8], p[9], p[10], p[11], p[12], p[13], p[14]
+    eta_b, switch_power, brake = p[15], p[16], p[17]
     voltage = v_max * min(max(pwm, 0.0), pwm_max) / pwm_max
-    motor_omega = n * omega
-    current = current_state if has_l else (voltage - kt * motor_omega) / res
-    stretch = rs * theta - exc - slack
-    stretch_rate = rs * omega - rate
-    tension = 0.0
-    if stretch > 0.0:
-        tension = max(k * stretch + c * stretch_rate, 0.0)
-    friction = bv * motor_omega + kt * i0 * math.tanh(motor_omega / wf)
-    domega = (eta * n * (kt * current - friction) - rs * tension) / (n * n * jr)
-    dcurrent = (voltage - res * current - kt * motor_omega) / ind if has_l else 0.0
-    return omega, domega, dcurrent, tension, current
+    torque, dcurrent, tension, current = tendon_motor(
+        voltage, theta, omega, exc, rate, current_state, has_l, 0.0, v_max, brake, res, ind, kt,
+        i0, bv, wf, n, eta, eta_b, switch_power, rs, k, c, slack)
+    return omega, torque / (n * n * jr), dcurrent, tension, current
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rk4(x: np.ndarray, pwm: np.ndarray, exc: np.ndarray, rate: np.ndarray, p: np.ndarray,
         h: float, substeps: int) -> np.ndarray:
     """States (nx, m) after ``h`` s of ``substeps`` RK4 sub-steps; excursion ``exc + rate t``."""
@@ -65,7 +65,21 @@ def rk4(x: np.ndarray, pwm: np.ndarray, exc: np.ndarray, rate: np.ndarray, p: np
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
+def derivatives(x: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """(nx, m) state derivatives of units x (nx, m) under inputs u (3, m): pwm, e, de/dt."""
+    has_l = x.shape[0] == 3
+    dx = np.empty_like(x)
+    for j in range(x.shape[1]):
+        cu = x[2, j] if has_l else 0.0
+        a, b, c, _t, _i = motor(x[0, j], x[1, j], cu, u[0, j], u[1, j], u[2, j], p, has_l)
+        dx[0, j], dx[1, j] = a, b
+        if has_l:
+            dx[2, j] = c
+    return dx
+
+
+@njit(cache=True, error_model="numpy")
 def outputs(x: np.ndarray, pwm: np.ndarray, exc: np.ndarray, rate: np.ndarray,
             p: np.ndarray) -> np.ndarray:
     """(3, m): tension (N), current (A), speed at the gearhead output (rad/s)."""
@@ -77,3 +91,6 @@ def outputs(x: np.ndarray, pwm: np.ndarray, exc: np.ndarray, rate: np.ndarray,
                                              has_l)
         y[0, j], y[1, j], y[2, j] = tension, current, x[1, j]
     return y
+
+
+numba.config.CACHE_DIR = _CACHE_DIR_OUTSIDE

@@ -57,7 +57,8 @@ def test_error_in_the_air_falls_faster_than_first_order_in_the_step():
     """Against a common reference at 0.02 ms, halving the RK44 step from 1 ms to 0.5 ms over 3 s
     of babbling in the air must cut the largest joint-angle error by more than 2^1.5 (it was
     2^1.1 with the Kelvin-Voigt stop, 2^2.2 with the Hunt-Crossley one)."""
-    pwm = random_pwm(np.random.default_rng(1), 3.0, hold=0.77)
+    # seed 3: this schedule drives three joints into their stops at PWM 255 = 8.5 V
+    pwm = random_pwm(np.random.default_rng(3), 3.0, hold=0.77)
     reference = _air_run(0.00002, pwm)
     limits = np.array([[P.hip_min, P.hip_max], [P.knee_min, P.knee_max]] * 2)
     beyond = (reference < limits[:, 0]) | (reference > limits[:, 1])

@@ -35,9 +35,31 @@ def test_wrong_unit_is_refused_naming_the_key(tmp_path):
 
 
 def test_out_of_range_value_is_refused_naming_the_key(tmp_path):
+    path = _rewrite(tmp_path, "gravity = { value = 9.81", "gravity = { value = -9.81")
+    with pytest.raises(ParameterFileError, match="mass.gravity.*below the minimum"):
+        load_biped_parameters(path)
+
+
+def test_value_outside_its_stated_range_is_refused_naming_the_key(tmp_path):
     path = _rewrite(tmp_path, "contact_stiffness = { value = 2.0e4",
-                    "contact_stiffness = { value = -2.0e4")
-    with pytest.raises(ParameterFileError, match="ground.contact_stiffness.*below the minimum"):
+                    "contact_stiffness = { value = 2.0e6")
+    with pytest.raises(ParameterFileError,
+                       match=r"ground.contact_stiffness' = 2000000.0 N/m is outside its range"):
+        load_biped_parameters(path)
+
+
+def test_every_estimate_states_its_range():
+    raw = load_parameters(PAPER_BIPED)
+    for key in raw:
+        q = raw.quantity(key)
+        if q.source.startswith(("estimate", "regularisation")) and isinstance(q.value, float):
+            assert q.range is not None, key
+            assert q.range[0] <= q.value <= q.range[1], key
+
+
+def test_unknown_decay_mode_is_refused(tmp_path):
+    path = _rewrite(tmp_path, 'decay_mode = { value = "brake"', 'decay_mode = { value = "fast"')
+    with pytest.raises(ParameterFileError, match="pwm.decay_mode must be one of"):
         load_biped_parameters(path)
 
 

@@ -15,12 +15,15 @@ from tests.models.plant_runs import drive, random_pwm, started
 RAW = load_parameters(PAPER_BIPED)
 P = load_biped_parameters(PAPER_BIPED)
 ARM = 0.015  # |moment arm| of every default routing entry, m (checked below)
+NO_STICK = {"gearhead.coulomb_torque": 0.0}  # static equilibria are points, not sets
+STALL_GAIN = 0.5 * (P.gear_efficiency + 1.0 / P.gear_efficiency_back)
+"""Gearhead gain at zero motor power: the middle of the static band [eta_f, 1/eta_b]."""
 
 
 def stall_tension(pwm: float) -> float:
-    """Tendon tension of a stalled motor: eta N k_t V / (R r_s), N (friction is zero at rest)."""
+    """Tendon tension of a stalled motor: g N k_t V / (R r_s), N (friction is zero at rest)."""
     volts = pwm / P.pwm_max_count * P.pwm_max_voltage
-    return (P.gear_efficiency * P.gear_ratio * P.torque_constant * volts
+    return (STALL_GAIN * P.gear_ratio * P.torque_constant * volts
             / (P.terminal_resistance * P.spool_radius))
 
 
@@ -29,8 +32,10 @@ def test_default_routing_has_the_moment_arms_these_hand_calculations_use():
 
 
 def test_hanging_equilibrium_with_motors_off_matches_statics():
-    plant = started(start_q_hip_l=0.2, start_q_knee_l=0.1, start_q_hip_r=-0.15)
-    out = drive(plant, np.zeros((500, 6)), ["hip_z", "q_hip_l", "q_knee_l", "q_hip_r"])
+    plant = started(params=RAW.with_values(NO_STICK), start_q_hip_l=0.2, start_q_knee_l=0.1,
+                    start_q_hip_r=-0.15)
+    # the legs creep to rest: the back-driven motors damp them heavily (N^2 k_t^2 / (R eta_b))
+    out = drive(plant, np.zeros((1200, 6)), ["hip_z", "q_hip_l", "q_knee_l", "q_hip_r"])
     sag = P.gravity * P.total_mass / P.support_stiffness
     assert out["hip_z"][-1] == pytest.approx(P.hip_height - sag, abs=0.02 * sag)
     assert np.abs(plant.joint_angles()).max() < 0.02
@@ -40,7 +45,7 @@ def test_hanging_equilibrium_with_motors_off_matches_statics():
 def test_motor_holding_the_thigh_matches_statics():
     """M1 at a constant PWM holds the thigh where R T = gravity torque; shank hangs vertical."""
     # with Coulomb friction the static equilibrium is a set, not a point: friction off here
-    params = RAW.with_values({"motor.no_load_current": 0.0})
+    params = RAW.with_values({"motor.no_load_current": 0.0, **NO_STICK})
     plant = started(params=params, start_q_hip_l=0.5, start_q_knee_l=0.5)
     pwm = np.zeros((500, 6))
     pwm[:, 0] = 18.0
@@ -59,30 +64,40 @@ def test_stall_tension_at_full_pwm_matches_the_motor_equations():
     plant = started()
     drive(plant, pwm, ["q_knee_l"])
     torque = plant.tendon_tensions()[2] * P.spool_radius
-    stall_torque = (P.gear_efficiency * P.gear_ratio * P.torque_constant * 24.0
+    stall_torque = (STALL_GAIN * P.gear_ratio * P.torque_constant * P.pwm_max_voltage
                     / P.terminal_resistance)
     assert torque == pytest.approx(stall_torque, rel=0.02)
     assert abs(plant.motor_speeds()[2]) < 1e-3
 
 
 def test_no_load_speed_matches_the_motor_equations():
-    plant = started(tendon_stiffness=0.0, tendon_damping=0.0)
+    # no gearhead stick: the free gearhead then carries no load and its gain does not enter
+    plant = started(params=RAW.with_values(NO_STICK), tendon_stiffness=0.0, tendon_damping=0.0)
     out = drive(plant, np.full((40, 6), 255.0), [f"motor_speed_{m}" for m in MOTORS]
                 + ["current_l1"])
     kt, r, n = P.torque_constant, P.terminal_resistance, P.gear_ratio
-    motor_speed = ((kt * 24.0 / r - kt * P.no_load_current)
-                   / (kt * kt / r + P.motor_viscous_friction))
+
+    def no_load(volts: float) -> float:
+        """Motor speed where k_t i balances the motor's friction (the gearhead carries no
+        load, so its gain does not enter), rad/s."""
+        return ((kt * volts / r - kt * P.no_load_current)
+                / (kt * kt / r + P.motor_viscous_friction))
+
+    motor_speed = no_load(P.pwm_max_voltage)
     for m in MOTORS:
         assert out[f"motor_speed_{m}"][-1] == pytest.approx(motor_speed / n, rel=0.02)
-    current = (24.0 - kt * motor_speed) / r
+    current = (P.pwm_max_voltage - kt * motor_speed) / r
     assert out["current_l1"][-1] == pytest.approx(current, rel=0.02)
-    # the parameter file's no-load speed is derived from the same constants (rounded)
-    assert motor_speed == pytest.approx(P.no_load_speed, rel=0.002)
+    # the parameter file's no-load speed at the nominal voltage: the same constants (rounded)
+    assert no_load(P.nominal_voltage) == pytest.approx(P.no_load_speed, rel=0.002)
 
 
 def test_unpowered_motor_is_back_driven_with_predicted_inertia_and_damping():
-    """Identify J and b of the unpowered M1 from J ddtheta + b dtheta = -r_s T over a run."""
-    params = RAW.with_values({"motor.no_load_current": 0.0, "motor.viscous_friction": 0.0})
+    """Identify J and b of the unpowered M1 from J ddtheta + b dtheta = -r_s T over a run, with a
+    loss-free gearhead (its gain then is 1 whatever the power: the law is linear)."""
+    params = RAW.with_values({"motor.no_load_current": 0.0, "motor.viscous_friction": 0.0,
+                              "gearhead.efficiency": 1.0, "gearhead.efficiency_back": 1.0,
+                              **NO_STICK})
     plant = started(params=params, internal_step=1e-4)
     h = 2e-4
     n = 1500
@@ -95,7 +110,7 @@ def test_unpowered_motor_is_back_driven_with_predicted_inertia_and_damping():
     (inertia, damping), *_ = np.linalg.lstsq(a, -P.spool_radius * tension[1:-1], rcond=None)
     assert np.ptp(tension) > 5.0  # the motor really was back-driven
     assert inertia == pytest.approx(P.reflected_inertia, rel=0.03)
-    predicted = P.gear_efficiency * P.gear_ratio**2 * P.torque_constant**2 / P.terminal_resistance
+    predicted = P.gear_ratio**2 * P.torque_constant**2 / P.terminal_resistance
     assert damping == pytest.approx(predicted, rel=0.03)
 
 
@@ -122,7 +137,9 @@ def test_tensions_never_negative_and_follow_the_tendon_law_over_random_babbling(
             seen_taut[j] |= t[j] > 1.0
         assert t.min() >= 0.0
 
-    drive(plant, random_pwm(rng, 12.0, hold=0.25), ["hip_x"], on_step=check)
+    pwm = random_pwm(rng, 12.0, hold=0.25)
+    pwm[pwm < 100.0] = 0.0  # unpowered antagonists: nothing reels them in, their tendons slacken
+    drive(plant, pwm, ["hip_x"], on_step=check)
     assert worst[0] < 1e-9
     assert seen_slack.any() and seen_taut.all()  # the one-sided law was exercised
 
@@ -162,6 +179,7 @@ def test_energy_drift_below_half_a_percent_without_friction_damping_and_input():
         "ground.contact_dissipation": 0.0, "ground.friction_coefficient": 0.0,
         "carriage.friction_force": 0.0, "carriage.viscous_friction": 0.0,
         "motor.torque_constant": 0.0, "motor.viscous_friction": 0.0,
+        "gearhead.coulomb_torque": 0.0, "joints.hip_damping": 0.0, "joints.knee_damping": 0.0,
     })
     plant = started(params=lossless, start_q_hip_l=0.6, start_q_knee_l=0.9,
                     start_q_hip_r=-0.4, start_q_knee_r=0.3)
@@ -218,12 +236,13 @@ def _sweep(**unit_parameters) -> tuple[float, float, float]:
     straight (M3 > M2 > M1); right leg folded up. Returns the foot's sweep relative to the hip
     while in contact, the hip's travel while the foot is in contact, and the total travel (m)."""
     half = 100
-    forward, back = (40.0, 25.0, 0.0), (0.0, 20.0, 45.0)
+    per_volt = P.pwm_max_count / P.pwm_max_voltage  # the scenario is set in volts
+    forward, back = np.array([3.76, 2.35, 0.0]), np.array([0.0, 1.88, 4.24])
     pwm = np.zeros((4 * half, 6))
     for c in range(2):
-        pwm[2 * c * half:(2 * c + 1) * half, :3] = forward
-        pwm[(2 * c + 1) * half:(2 * c + 2) * half, :3] = back
-    pwm[:, 4] = 60.0
+        pwm[2 * c * half:(2 * c + 1) * half, :3] = forward * per_volt
+        pwm[(2 * c + 1) * half:(2 * c + 2) * half, :3] = back * per_volt
+    pwm[:, 4] = 5.65 * per_volt
     plant = started(hip_height=0.39, start_q_hip_l=0.3, start_q_knee_l=0.6, start_q_hip_r=-0.8,
                     start_q_knee_r=1.8, **unit_parameters)
     out = drive(plant, pwm, ["contact_fn_l", "contact_fn_r", "hip_x", "foot_hx_l"])
@@ -278,3 +297,91 @@ def test_communication_step_shorter_than_the_internal_step_is_not_overshot():
     for comm in (0.00025, 0.0012):
         fast = _joint_angles_after("compiled", pwm, 0.03, comm)
         assert np.abs(fast - runs[comm]).max() < 1e-9, comm
+
+
+def _held_by_unpowered_m1(hip: float, breakaway: float) -> tuple[np.ndarray, np.ndarray]:
+    """Left hip angle and M1's spool angle (rad) over 2.5 s, every 5 ms, with the leg released
+    at ``hip`` rad, shank vertical, every motor unpowered: gravity loads tendon M1 only (M2
+    slackens)."""
+    params = RAW.with_values({"gearhead.coulomb_torque": breakaway})
+    plant = started(params=params, backend="compiled", start_q_hip_l=hip, start_q_knee_l=hip)
+    spool: list[float] = []
+    hips = drive(plant, np.zeros((500, 6)), ["q_hip_l"],
+                 on_step=lambda pl: spool.append(pl.motor_angles()[0]))["q_hip_l"]
+    return hips, np.array(spool)
+
+
+def test_gearhead_stick_holds_a_load_below_its_breakaway_torque():
+    """Hand statics: at hip angle q the leg's weight loads M1's spool with
+    r_s G sin(q) / a, G = g (m_t c_t + m_s l_t); with the 0.02 N*m breakaway, 0.05 rad
+    (0.0064 N*m, twice that at the release's overshoot, still below) is held: the spool turns by
+    the bristle's give, load / k_b = 1.3e-4 rad, and then stays: its mean drifts < 1e-5 rad
+    from the first to the last half second of the last 2 s (measured 2.8e-6; the leg still swings
+    on its elastic tendon, and the give with the load, ptp 6e-5 rad); 0.3 rad (0.0378 N*m)
+    slides, and without stick the braking motor lets the spool creep by 0.047 rad."""
+    weight = P.gravity * (P.thigh_mass * P.thigh_com + P.shank_mass * P.thigh_length)
+    breakaway = 0.02
+
+    def spool_load(q: float) -> float:
+        return P.spool_radius * weight * math.sin(q) / ARM
+
+    assert 2.0 * spool_load(0.05) < breakaway < spool_load(0.3)
+    hips, spool = _held_by_unpowered_m1(0.05, breakaway)
+    start = 0.05 * ARM / P.spool_radius  # the spool angle of the taut start pose
+    give = start - spool[100:].mean()
+    # the load at the hip's mean angle, a little below 0.05 rad by the tendon's stretch
+    assert give == pytest.approx(spool_load(hips[100:].mean()) / P.gear_stick_stiffness,
+                                 rel=0.01)
+    assert abs(spool[100:200].mean() - spool[400:].mean()) < 1e-5
+    assert np.ptp(spool[100:]) < give  # the give swings with the load only
+    assert abs(hips[-1] - 0.05) < 0.01
+    slid_hips, slid_spool = _held_by_unpowered_m1(0.3, breakaway)
+    assert 0.3 * ARM / P.spool_radius - slid_spool[-1] > 0.2  # slides: the spool unwinds
+    _, creeping = _held_by_unpowered_m1(0.05, 0.0)
+    assert np.ptp(creeping[100:]) > 0.02
+
+
+def test_knee_velocity_decays_with_the_joint_damping_time_constant():
+    """Hand calculation: with the thigh and carriage made heavy (they stay put), no gravity
+    and no tendons (split mode, zero tensions), the shank spins about the knee with inertia
+    I = m_s c_s^2 + I_s, so its speed decays as exp(-t b_k / I): tau = 0.63 s."""
+    from models.compiled_physics import CompiledPhysics
+    from models.plant_physics import pose_coordinates
+
+    p = P.with_values(gravity=0.0, thigh_inertia=10.0, sled_mass=100.0, hip_mass=100.0)
+    physics = CompiledPhysics(p, split=True)
+    qd = np.zeros(12)
+    qd[3] = 1.0  # left knee, rad/s
+    physics.set_initial(pose_coordinates(p, np.array([[0.0, 1.0], [0.0, 0.5]]), 0.1, False), qd)
+    speeds = []
+    for _ in range(200):
+        physics.advance(0.005)
+        speeds.append(physics.joint_velocities()[0, 1] - physics.joint_velocities()[0, 0])
+    tau_hand = (P.shank_mass * P.shank_com**2 + P.shank_inertia) / P.knee_damping
+    t = 0.005 * np.arange(1, 201)
+    slope = np.polyfit(t, np.log(speeds), 1)[0]
+    assert tau_hand == pytest.approx(0.629, abs=0.001)
+    assert -1.0 / slope == pytest.approx(tau_hand, rel=0.01)
+
+
+@pytest.mark.parametrize("mode", ["brake", "coast"])
+def test_back_driven_motor_current_at_pwm_off_follows_the_decay_mode(mode):
+    """M2 swings the hip; M1 at PWM 0 is back-driven by its tendon: a braking driver lets the
+    back-EMF drive i = -k_t N dtheta / R through the shorted winding, a coasting one none."""
+    plant = started(params=RAW.with_values({"pwm.decay_mode": mode}), backend="compiled")
+    pwm = np.zeros((100, 6))
+    pwm[:, 1] = 200.0
+    currents, speeds = [], []
+
+    def record(p):
+        currents.append(p.motor_currents()[0])
+        speeds.append(p.motor_speeds()[0])
+
+    drive(plant, pwm, ["q_hip_l"], on_step=record)
+    speeds, currents = np.array(speeds), np.array(currents)
+    assert np.abs(speeds).max() > 1.0  # M1 really was back-driven
+    if mode == "brake":
+        emf_current = -P.torque_constant * P.gear_ratio * speeds / P.terminal_resistance
+        np.testing.assert_allclose(currents, emf_current, rtol=1e-12, atol=1e-15)
+    else:
+        assert np.abs(currents).max() == 0.0

@@ -16,7 +16,9 @@ import numpy as np
 
 from controllers.babbling import BabblingUnit
 from cosim.master import Master
+from cosim.parameters import load_parameters
 from cosim.system import System
+from models import PAPER_BIPED
 from models.biped import MOTORS, BipedPlant
 from models.tendon_motor import TendonMotorUnit
 
@@ -27,9 +29,12 @@ START = {"hip_height": 0.6, "start_q_knee_l": 0.3, "start_q_knee_r": 0.3}
 
 
 def _monolithic() -> np.ndarray:
+    """The monolithic plant without gearhead stick, which the tendon-motor unit does not carry
+    (it has no anchor state): the comparison is of the coupling, not of that term."""
     s = System("monolithic")
     s.add_unit(BabblingUnit("babbler", kind="naive", seed=3))
-    s.add_unit(BipedPlant("plant", **START))
+    no_stick = load_parameters(PAPER_BIPED).with_values({"gearhead.coulomb_torque": 0.0})
+    s.add_unit(BipedPlant("plant", params=no_stick, **START))
     for m in MOTORS:
         s.connect(f"babbler.pwm_{m}", f"plant.pwm_{m}")
     return _run(s, PWM_STEP)

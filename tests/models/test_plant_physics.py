@@ -18,10 +18,10 @@ REFERENCE = np.load(trace.DATA)
 def trace_parameters():
     """The paper set with the actuator terms where they reduce to the trace's law."""
     return load_biped_parameters(PAPER_BIPED).with_values(
-        hip_height=trace.HIP_HEIGHT, gear_efficiency=1.0)
+        hip_height=trace.HIP_HEIGHT, gear_efficiency=1.0, gear_efficiency_back=1.0,
+        gear_coulomb_torque=0.0, decay_mode="brake", hip_damping=0.0, knee_damping=0.0)
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("backend", sorted(BACKENDS))
 @pytest.mark.parametrize("mode", ["monolithic", "split"])
 def test_backend_reproduces_the_stored_reference_trace(backend, mode):

@@ -1,4 +1,5 @@
-"""Tendon-motor unit against hand calculations of the motor equations and its numpy reference."""
+"""Tendon-motor unit against hand calculations of the motor equations; its CasADi form against the
+compiled law (models/tendon_motor_law.py) that the unit and the plant share."""
 
 from __future__ import annotations
 
@@ -17,9 +18,9 @@ from models.tendon_motor import (
     MotorParameters,
     TendonMotorUnit,
     fill_dae_builder,
-    outputs_numpy,
-    rhs_numpy,
-    rk4_numpy,
+    outputs_reference,
+    rhs_reference,
+    rk4_reference,
     rk4_step_function,
     tendon_motor_dae,
 )
@@ -49,10 +50,12 @@ def test_stall_tension_matches_motor_equations_by_hand(inductive):
     unit = started(inductive)
     mp = unit.motor_parameters()
     set_all(unit, "pwm", 255.0)
-    run(unit, 0.5)
-    # At stall omega = 0: back-EMF and Coulomb friction vanish, i = V/R, output torque
-    # eta N k_t i is held by the tendon on the spool.
-    stall_torque = mp.gear_efficiency * mp.gear_ratio * mp.torque_constant * (
+    run(unit, 1.0)  # ten time constants of the approach to stall
+    # At stall omega = 0: back-EMF, Coulomb friction and the motor's power vanish, i = V/R; the
+    # gearhead gain is the middle of its static band, (eta_f + 1/eta_b) / 2, and the output
+    # torque g N k_t i is held by the tendon on the spool.
+    gain = 0.5 * (mp.gear_efficiency + 1.0 / mp.gear_efficiency_back)
+    stall_torque = gain * mp.gear_ratio * mp.torque_constant * (
         mp.supply_voltage / mp.terminal_resistance)
     expected = stall_torque / mp.spool_radius
     for ch in CHANNELS:
@@ -94,7 +97,7 @@ def test_taut_tendon_never_pushes_when_released_fast():
     x = np.array([0.0, 0.0])
     u = np.array([0.0, -1e-4, 1.0])
     assert mp.tendon_stiffness * 1e-4 + mp.tendon_damping * -1.0 < 0.0
-    assert outputs_numpy(x, u, mp.vector())[0] == 0.0
+    assert outputs_reference(x, u, mp.vector())[0] == 0.0
     y = tendon_motor_dae(mp)["output_fun"](x, u, mp.vector())
     assert float(y[0]) == 0.0
 
@@ -124,15 +127,16 @@ def random_points(rng: np.random.Generator, nx: int, m: int) -> tuple[np.ndarray
     return x, u
 
 
+@pytest.mark.parametrize("brake", [1.0, 0.0])
 @pytest.mark.parametrize("inductance", [0.0, 5e-4])
-def test_casadi_expressions_equal_numpy_reference(inductance):
+def test_casadi_expressions_equal_the_compiled_law_on_random_states(inductance, brake):
     mp = dataclasses.replace(MotorParameters.from_parameter_set(),
-                             terminal_inductance=inductance)
+                             terminal_inductance=inductance, brake=brake)
     dae = tendon_motor_dae(mp)
     nx = len(dae["x_names"])
     x, u = random_points(np.random.default_rng(1), nx, 200)
     p = mp.vector()
-    ode_ref, y_ref = rhs_numpy(x, u, p), outputs_numpy(x, u, p)
+    ode_ref, y_ref = rhs_reference(x, u, p), outputs_reference(x, u, p)
     ode_fun, out_fun = dae["ode_fun"].map(200), dae["output_fun"].map(200)
     ode, y = np.array(ode_fun(x, u, p)), np.array(out_fun(x, u, p))
     np.testing.assert_allclose(ode, ode_ref, rtol=1e-12, atol=1e-12 * np.abs(ode_ref).max())
@@ -141,17 +145,18 @@ def test_casadi_expressions_equal_numpy_reference(inductance):
 
 
 @pytest.mark.parametrize("inductive", [False, True])
-def test_casadi_and_numba_rk4_steps_equal_numpy_rk4(inductive):
+def test_casadi_and_numba_rk4_steps_equal_the_reference_rk4(inductive):
     mp = MotorParameters.from_parameter_set(inductive=inductive)
     x, u = random_points(np.random.default_rng(2), 3 if inductive else 2, 6)
-    want = rk4_numpy(x, u, mp.vector(), 4e-4, 20)
+    want = rk4_reference(x, u, mp.vector(), 4e-4, 20)
     step = rk4_step_function(inductive, 20)
     from_casadi = np.array(step(x, u[0:1], u[1:2], u[2:3], mp.vector(), 4e-4))
     from_numba = kernel.rk4(x, u[0], u[1], u[2], mp.vector(), 4e-4, 20)
     for got in (from_casadi, from_numba):
         np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12 * np.abs(want).max())
     y_numba = kernel.outputs(x, u[0], u[1], u[2], mp.vector())
-    np.testing.assert_allclose(y_numba, outputs_numpy(x, u, mp.vector()), rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(y_numba, outputs_reference(x, u, mp.vector()), rtol=1e-12,
+                               atol=1e-12)
 
 
 def test_numba_and_casadi_backends_give_the_same_run():
@@ -174,13 +179,17 @@ def test_dae_builder_holds_the_same_equations():
     fun = builder.create("f", ["x", "u", "p"], ["ode", "y"])
     x, u = np.array([0.1, 2.0, 0.5]), np.array([100.0, 0.001, 0.01])
     ode, y = fun(x, u, mp.vector())
-    np.testing.assert_allclose(np.array(ode).ravel(), rhs_numpy(x, u, mp.vector()), rtol=1e-12)
-    np.testing.assert_allclose(np.array(y).ravel(), outputs_numpy(x, u, mp.vector()), rtol=1e-12)
+    np.testing.assert_allclose(np.array(ode).ravel(), rhs_reference(x, u, mp.vector()),
+                               rtol=1e-12)
+    np.testing.assert_allclose(np.array(y).ravel(), outputs_reference(x, u, mp.vector()),
+                               rtol=1e-12)
 
 
 def final_state(substeps: int) -> np.ndarray:
-    """Motors back-driven by a pretensioned, moving tendon (smooth: taut throughout)."""
-    unit = started(inductive=True, substeps=substeps)
+    """Motors back-driven by a pretensioned, moving tendon (smooth: taut throughout), on a 24 V
+    supply: there the error is in its asymptotic range at these sub-steps (at 8.5 V it reaches
+    the rounding floor while the order still settles from 4.7 towards 4)."""
+    unit = started(inductive=True, substeps=substeps, supply_voltage=24.0)
     set_all(unit, "pwm", 128.0)
     set_all(unit, "excursion", -0.003)
     set_all(unit, "excursion_rate", -0.02)
@@ -303,10 +312,14 @@ def test_unpowered_motor_is_back_driven_with_the_reflected_damping():
     run(unit, 0.3)  # pwm 0: the shorted winding brakes through back-EMF
     n, r, kt = mp.gear_ratio, mp.spool_radius, mp.torque_constant
     omega = -speed / r  # the spool follows the tendon once the transient has died out
-    damping = mp.gear_efficiency * n**2 * (kt**2 / mp.terminal_resistance + mp.viscous_friction)
-    coulomb = mp.gear_efficiency * n * kt * mp.no_load_current * math.tanh(
-        n * speed / r / mp.friction_velocity)
-    expected = (damping * speed / r + coulomb) / r
+    w_m = n * speed / r  # motor speed, magnitude (rad/s)
+    tau_m = (kt**2 / mp.terminal_resistance + mp.viscous_friction) * w_m + (
+        kt * mp.no_load_current * math.tanh(w_m / mp.friction_velocity))  # resisting, N m
+    # back-driven (power -tau_m w_m < 0): the gain leans towards 1/eta_b by tanh(P / P_s)
+    back = 1.0 / mp.gear_efficiency_back
+    gain = 0.5 * (mp.gear_efficiency + back) + 0.5 * (back - mp.gear_efficiency) * math.tanh(
+        tau_m * w_m / mp.efficiency_switch_power)
+    expected = gain * n * tau_m / r
     for ch in CHANNELS:
         assert unit.get(f"motor_speed_{ch}") == pytest.approx(omega, rel=0.02)
         assert unit.get(f"tension_{ch}") == pytest.approx(expected, rel=0.02)
