@@ -72,3 +72,29 @@ def test_override_keeps_unit_and_refuses_unknown_keys(tmp_path):
 def test_packaged_biped_file_loads():
     params = load_parameters(PAPER_BIPED)
     assert params.require("gearhead.ratio", "1") == 21.0
+
+
+def test_a_range_is_read_with_the_leaf_and_kept_by_overrides(tmp_path):
+    params = load_parameters(write(
+        tmp_path, '[g]\nk = { value = 2.0, unit = "N/m", range = [1, 4.5], source = "x" }\n'))
+    assert params.quantity("g.k").range == (1.0, 4.5)
+    assert params.with_values({"g.k": 3.0}).quantity("g.k").range == (1.0, 4.5)
+
+
+def test_a_leaf_without_range_has_none(tmp_path):
+    params = load_parameters(
+        write(tmp_path, '[g]\nk = { value = 2.0, unit = "N/m", source = "x" }\n'))
+    assert params.quantity("g.k").range is None
+
+
+@pytest.mark.parametrize(("bounds", "message"), [
+    ("[3.0, 4.0]", r"key 'g\.k' = 2\.0 N/m is outside its range \[3\.0, 4\.0\]"),
+    ("[4.0, 1.0]", r"key 'g\.k' has range \[4\.0, 1\.0\] with lo > hi"),
+    ("[1.0]", r"key 'g\.k' has range \[1\.0\], expected \[lo, hi\]"),
+    ('["a", 2.0]', r"key 'g\.k' has range .*expected \[lo, hi\]"),
+])
+def test_a_bad_range_is_refused_naming_file_and_key(tmp_path, bounds, message):
+    path = write(tmp_path,
+                 f'[g]\nk = {{ value = 2.0, unit = "N/m", range = {bounds}, source = "x" }}\n')
+    with pytest.raises(ParameterFileError, match=r"p\.toml: " + message):
+        load_parameters(path)
