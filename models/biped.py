@@ -21,12 +21,15 @@ Model (sagittal plane, SI units; parameter keys of ``models/params/paper_biped.t
   ``r_f (q_hip - q_knee)``), v_t its rate, and the anchor a moved between integration steps so
   that ``|k_s (u - a)| <= mu F_n`` (sliding drags it; out of contact a = u) [ground.*]. Unlike
   ``tanh(v/v_reg)`` its stiffness does not grow with F_n, so explicit RK44 stays stable.
-- Motor j (Maxon DCX16S + 21:1 gearhead), with N = gearhead.ratio, eta = gearhead.efficiency:
-  ``V = clip(pwm, 0, 255) / pwm.max_count * pwm.max_voltage``;
-  current quasi-static (inductance neglected: L/R = 50 us is far below the internal step)
-  ``i = (V - k_t N dtheta) / R`` (k_e = k_t in SI);
-  rotor torque ``tau_m = k_t i - k_t i0 tanh(N dtheta / w_f) - b_v N dtheta``;
-  output ``J_r N^2 ddtheta = eta N tau_m - r_s T`` [motor.*, routing.spool_radius].
+- Motor j (Maxon DCX16S + 21:1 gearhead), the law of ``models/tendon_motor_law.py``:
+  ``V = clip(pwm, 0, 255) / pwm.max_count * pwm.max_voltage``; the driver brakes or coasts at
+  PWM off [pwm.decay_mode]; current quasi-static (inductance neglected: L/R = 50 us is far below
+  the internal step); rotor torque ``tau_m = k_t i - k_t i0 tanh(N dtheta / w_f) - b_v N dtheta``;
+  output ``J_r N^2 ddtheta = g N tau_m + tau_stick - r_s T`` with the gearhead gain g switching
+  smoothly between eta_f (driving) and 1/eta_b (back-driven) and the gearhead's elasto-plastic
+  Coulomb friction tau_stick (anchor moved between integration steps, like the feet's)
+  [motor.*, gearhead.*, routing.spool_radius].
+- Joints: viscous damping ``-b dq`` at hips and knees [joints.*].
 - Tendon j on leg side: excursion ``e_j = R[m, :] . (q_hip, q_knee)`` (R = routing.moment_arms,
   m = motor index), stretch ``s = r_s theta - e - slack``,
   ``T = max(0, k s + c ds)`` while ``s > 0``, else 0 (never pushes) [tendon.*]; joint torques
