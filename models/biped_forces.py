@@ -83,7 +83,8 @@ N_AUX = 34
 # indices into the packed parameter vector
 (P_L1, P_L2, P_RF, P_HMIN, P_HMAX, P_KMIN, P_KMAX, P_KLIM, P_DLIM, P_RS, P_R, P_KT, P_I0, P_BV,
  P_WF, P_K, P_C, P_SLACK, P_ETA, P_N, P_FCX, P_BX, P_VX, P_HH, P_KG, P_AG, P_GH, P_KC, P_AC, P_MU,
- P_KS, P_DS, P_ETAB, P_PSW, P_VF, P_BRAKE, P_TC, P_KB, P_DB, P_BH, P_BK, P_SIZE) = range(42)
+ P_KS, P_DS, P_ETAB, P_PSW, P_VF, P_BRAKE, P_TC, P_KB, P_DB, P_BH, P_BK, P_TAPER, P_KSPR,
+ P_KPRE, P_MUW, P_VW, P_SIZE) = range(47)
 
 
 def pack_parameters(p: BipedParameters) -> np.ndarray:
@@ -110,7 +111,24 @@ def pack_parameters(p: BipedParameters) -> np.ndarray:
     vec[P_TC], vec[P_KB], vec[P_DB] = (p.gear_coulomb_torque, p.gear_stick_stiffness,
                                        p.gear_stick_damping)
     vec[P_BH], vec[P_BK] = p.hip_damping, p.knee_damping
+    vec[P_TAPER] = p.knee_arm_taper
+    vec[P_KSPR], vec[P_KPRE] = p.knee_spring_stiffness, p.knee_pretension
+    vec[P_MUW], vec[P_VW] = p.wrap_friction, p.wrap_friction_speed
     return vec
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def knee_path(q: float, lo: float, hi: float, taper: float) -> tuple:
+    """Knee moment-arm profile of via-point routing: (path, factor) where the arm is
+    ``factor = 1 - taper u^2`` times its value in ``routing.moment_arms``, u = -1 .. 1 from the
+    knee's lower to its upper limit, and ``path`` = the integral of the factor from 0 to q (rad):
+    a tendon's knee excursion is arm * path, so excursion, its rate and the torque agree
+    (virtual work). ``taper`` 0 gives constant arms: path = q, factor = 1."""
+    if taper == 0.0:
+        return q, 1.0
+    mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
+    u, u0 = (q - mid) / half, -mid / half
+    return q - taper * half / 3.0 * (u * u * u - u0 * u0 * u0), 1.0 - taper * u * u
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -203,6 +221,10 @@ def evaluate_with(y: np.ndarray, ctx: np.ndarray, trig: tuple) -> None:
                                      ctx[pp + P_KLIM], ctx[pp + P_DLIM]) - ctx[pp + P_BH] * dqh
         ctx[fo + ik] += _stop_torque(qk, dqk, ctx[pp + P_KMIN], ctx[pp + P_KMAX],
                                      ctx[pp + P_KLIM], ctx[pp + P_DLIM]) - ctx[pp + P_BK] * dqk
+        ctx[fo + ik] += ctx[pp + P_KPRE] - ctx[pp + P_KSPR] * qk
+        knee_arc, knee_factor = knee_path(qk, ctx[pp + P_KMIN], ctx[pp + P_KMAX],
+                                          ctx[pp + P_TAPER])
+        wrap_h, wrap_k = 0.0, 0.0  # tension-weighted wrap of the tendons over hip and knee, N m
         dphi = dqh - dqk
         sh, ch, sp, cp = leg_trig_of(trig, leg)
         fx, fz, fn, slip = _foot(y, ctx, leg, trig)
@@ -226,8 +248,8 @@ def evaluate_with(y: np.ndarray, ctx: np.ndarray, trig: tuple) -> None:
         ctx[xo + A_FOOT + 1 + 2 * leg] = fz
         for m in range(3):
             j = 3 * leg + m
-            ah, ak = ctx[C_ARMS + 2 * m], ctx[C_ARMS + 2 * m + 1]
-            exc = ah * qh + ak * qk
+            ah, ak = ctx[C_ARMS + 2 * m], ctx[C_ARMS + 2 * m + 1] * knee_factor
+            exc = ah * qh + ctx[C_ARMS + 2 * m + 1] * knee_arc
             dexc = ah * dqh + ak * dqk
             ctx[xo + A_EXCURSION + j] = exc
             ctx[xo + A_EXCURSION_RATE + j] = dexc
@@ -250,6 +272,12 @@ def evaluate_with(y: np.ndarray, ctx: np.ndarray, trig: tuple) -> None:
             ctx[xo + A_CURRENT + j] = current
             ctx[fo + ih] += ah * tension
             ctx[fo + ik] += ak * tension
+            wrap_h += abs(ah) * tension
+            wrap_k += abs(ak) * tension
+        if ctx[pp + P_MUW] > 0.0:
+            vw = ctx[pp + P_VW]
+            ctx[fo + ih] -= ctx[pp + P_MUW] * wrap_h * math.tanh(dqh / vw)
+            ctx[fo + ik] -= ctx[pp + P_MUW] * wrap_k * math.tanh(dqk / vw)
 
 
 @njit(cache=True, error_model="numpy")

@@ -73,6 +73,11 @@ _SPEC: dict[str, tuple[str, str, float | None, float | None]] = {
     "gear_stick_damping": ("gearhead.stick_damping", "N*m*s/rad", 0.0, None),
     "hip_damping": ("joints.hip_damping", "N*m*s/rad", 0.0, None),
     "knee_damping": ("joints.knee_damping", "N*m*s/rad", 0.0, None),
+    "knee_arm_taper": ("routing.knee_arm_taper", "1", 0.0, 0.9),
+    "knee_spring_stiffness": ("joints.knee_spring_stiffness", "N*m/rad", 0.0, None),
+    "knee_pretension": ("joints.knee_pretension", "N*m", None, None),
+    "wrap_friction": ("joints.wrap_friction", "1", 0.0, 1.0),
+    "wrap_friction_speed": ("joints.wrap_friction_speed", "rad/s", _POSITIVE, None),
 }
 DECAY_MODES = ("brake", "coast")
 """What the motor driver does at PWM off: short the terminals, or leave them open."""
@@ -137,6 +142,11 @@ class BipedParameters:
     gear_stick_damping: float
     hip_damping: float
     knee_damping: float
+    knee_arm_taper: float
+    knee_spring_stiffness: float
+    knee_pretension: float
+    wrap_friction: float
+    wrap_friction_speed: float
     moment_arms: tuple[tuple[float, float], ...]
     decay_mode: str = "brake"
 

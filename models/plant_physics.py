@@ -50,6 +50,7 @@ from models.biped_forces import (
     S_SIZE,
     condition_inputs,
     fill_signals,
+    knee_path,
     make_context,
     update_anchors,
 )
@@ -82,7 +83,9 @@ def pose_coordinates(params: BipedParameters, joint_angles: np.ndarray, carriage
     q[Q_JOINTS:Q_JOINTS + N_JOINTS] = angles.ravel()
     if taut_tendons:
         for leg in range(2):
-            exc = params.routing @ angles[leg]
+            arc, _ = knee_path(angles[leg, 1], params.knee_min, params.knee_max,
+                               params.knee_arm_taper)
+            exc = params.routing @ np.array([angles[leg, 0], arc])
             q[Q_MOTORS + 3 * leg:Q_MOTORS + 3 * leg + 3] = (
                 (exc + params.tendon_slack) / params.spool_radius)
     return q

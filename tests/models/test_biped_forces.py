@@ -106,3 +106,54 @@ def test_kernel_cache_dir_changes_with_every_source_and_is_not_left_set(tmp_path
     assert kernel_cache_dir(caller) == first
     assert kernel_cache_dir(caller) != kernel_cache_dir()
     assert "plant-kernels-" not in (numba.config.CACHE_DIR or "")  # restored after the imports
+
+
+def _knee_forces(q_knee: float, dq_knee: float, tensions: np.ndarray, **changes) -> tuple:
+    """(knee force, excursions (6,)) of the force law in split mode (tensions in) with the left
+    knee at q_knee rad moving at dq_knee rad/s, everything else at rest."""
+    from models.biped_forces import A_EXCURSION, C_AUX, C_FORCES, C_INPUTS, evaluate, make_context
+
+    p = P.with_values(**changes)
+    ctx = make_context(p, split=True)
+    ctx[C_INPUTS:C_INPUTS + 6] = tensions
+    y = np.zeros(24)
+    y[3], y[12 + 3] = q_knee, dq_knee
+    evaluate(y, ctx)
+    return float(ctx[C_FORCES + 3]), ctx[C_AUX + A_EXCURSION:C_AUX + A_EXCURSION + 6].copy()
+
+
+def test_structural_terms_at_their_defaults_change_nothing():
+    assert (P.knee_arm_taper, P.knee_spring_stiffness, P.knee_pretension, P.wrap_friction) == (
+        0.0, 0.0, 0.0, 0.0)
+
+
+def test_knee_arms_taper_toward_the_ends_of_the_range_and_keep_virtual_work():
+    """Via-point routing: the knee torque per tension is arm (1 - taper u^2), 1 - taper at both
+    limits; the excursion is its integral, so d(excursion)/dq equals that torque per tension."""
+    taper, tension = 0.4, np.array([0.0, 5.0, 0.0, 0.0, 0.0, 0.0])  # M2 flexes the knee
+    arm = P.routing[1, 1]
+    for q, u in ((P.knee_min, -1.0), (P.knee_max, 1.0), (0.5 * (P.knee_min + P.knee_max), 0.0)):
+        force, _ = _knee_forces(q, 0.0, tension, knee_arm_taper=taper, knee_damping=0.0,
+                                limit_stiffness=0.0)
+        assert force == pytest.approx(arm * (1.0 - taper * u * u) * 5.0, rel=1e-12)
+    q, dq = 1.3, 1e-6
+    force, _ = _knee_forces(q, 0.0, tension, knee_arm_taper=taper, knee_damping=0.0)
+    _, e_hi = _knee_forces(q + dq, 0.0, tension, knee_arm_taper=taper)
+    _, e_lo = _knee_forces(q - dq, 0.0, tension, knee_arm_taper=taper)
+    assert (e_hi[1] - e_lo[1]) / (2 * dq) * 5.0 == pytest.approx(force, rel=1e-8)
+
+
+def test_knee_spring_torque_is_pretension_minus_stiffness_times_angle():
+    force, _ = _knee_forces(0.8, 0.0, np.zeros(6), knee_spring_stiffness=0.2,
+                            knee_pretension=0.05)
+    assert force == pytest.approx(0.05 - 0.2 * 0.8, rel=1e-12)
+
+
+def test_wrap_friction_opposes_the_joint_speed_in_proportion_to_the_wrapped_tension():
+    """M2 (knee arm 0.015 m) at 5 N, knee turning at 0.25 rad/s: wrap friction
+    -mu |R| T tanh(dq / v_w) = -0.2 * 0.075 * tanh(0.5) = -7.0e-3 N*m, beside R T and -b dq."""
+    tension = np.array([0.0, 5.0, 0.0, 0.0, 0.0, 0.0])
+    force, _ = _knee_forces(0.8, 0.25, tension, wrap_friction=0.2, wrap_friction_speed=0.5)
+    arm = P.routing[1, 1]
+    expected = arm * 5.0 - 0.2 * abs(arm) * 5.0 * np.tanh(0.5) - P.knee_damping * 0.25
+    assert force == pytest.approx(expected, rel=1e-12)
