@@ -1,6 +1,7 @@
-"""Speed of the six-motor tendon-motor unit: numba kernel and CasADi step function vs numpy RK4.
+"""Speed of the six-motor tendon-motor unit: numba kernel and CasADi step function vs a Python RK4.
 
-All three integrate the same equations with the same sub-steps over the same random
+All three integrate the same law with the same sub-steps (the Python RK4 loops over the
+compiled law, ``rk4_reference``) over the same random
 PWM/excursion inputs at a 5 ms step, side by side in this process; the ratios are what count.
 With ``--json`` the last line is one JSON object, per electrical model (``quasi_static``,
 ``inductive``): ``rtf_numba``, ``rtf_casadi``, ``rtf_numpy`` (simulated s per wall s),
@@ -15,7 +16,7 @@ import time
 
 import numpy as np
 
-from models.tendon_motor import CHANNELS, TendonMotorUnit, rk4_numpy
+from models.tendon_motor import CHANNELS, TendonMotorUnit, rk4_reference
 
 STEP = 0.005
 
@@ -58,7 +59,7 @@ def run_numpy(u: np.ndarray, inductive: bool, substeps: int) -> tuple[float, np.
     x = unit.motor_states()
     t0 = time.perf_counter()
     for k in range(len(u)):
-        x = rk4_numpy(x, u[k], p, STEP, substeps)
+        x = rk4_reference(x, u[k], p, STEP, substeps)
     return time.perf_counter() - t0, x
 
 
@@ -73,7 +74,7 @@ def main() -> None:
     for label, inductive in (("quasi_static", False), ("inductive", True)):
         wall_nb, _, n = run_unit(u, inductive, "numba")
         wall_ca, _, _ = run_unit(u, inductive, "casadi")
-        numpy_steps = steps if not inductive else max(1, steps // 20)  # numpy is slow: subset
+        numpy_steps = steps if not inductive else max(1, steps // 20)  # Python is slow: subset
         wall_np, x_np = run_numpy(u[:numpy_steps], inductive, n)
         diff = max(float(np.abs(run_unit(u[:numpy_steps], inductive, b)[1] - x_np).max())
                    for b in ("numba", "casadi"))
