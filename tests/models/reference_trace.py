@@ -6,16 +6,18 @@ tensions; coordinates and velocities sampled every 10 ms (5 ms advance steps). T
 written by the Exudyn backend's numba-dispatcher force callback with a PreStep function
 marking each RK44 step, a route the package no longer has; the backends it has must
 reproduce it. Its parameters: the paper set with the gearhead loss-free (efficiency 1 in both
-directions, no gearhead Coulomb friction), the driver braking at zero duty and no joint
-damping, where the actuator terms of the force law vanish or reduce to the law the trace was
-written with.
+directions, no gearhead Coulomb friction), the driver braking at zero duty, no joint damping and
+the structural terms at their zero defaults, where the actuator terms of the force law vanish or
+reduce to the law the trace was written with.
 """
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
-DATA = __import__("pathlib").Path(__file__).parent / "data" / "reference_trace.npz"
+DATA = Path(__file__).parent / "data" / "reference_trace.npz"
 HIP_HEIGHT = 0.40
 ANGLES = np.array([0.3, 0.6, -0.2, 0.4])  # q_hip_l, q_knee_l, q_hip_r, q_knee_r (rad)
 VOLTAGES = np.array([3.0, 1.0, 6.0, 2.0, 1.0, 5.0])  # V, motors l1 l2 l3 r1 r2 r3
