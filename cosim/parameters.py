@@ -144,7 +144,8 @@ def _range(item: dict[str, Any], origin: str, key: str) -> tuple[float, float]:
     for x in _flatten_numbers(item["value"], origin, key):
         if not lo <= x <= hi:
             raise ParameterFileError(
-                f"{origin}: key '{key}' = {x} {item['unit']} is outside its range [{lo}, {hi}]")
+                f"{origin}: key '{key}' = {x} is outside its range [{lo}, {hi}] "
+                f"(unit '{item['unit']}')")
     return lo, hi
 
 

@@ -88,7 +88,7 @@ def test_a_leaf_without_range_has_none(tmp_path):
 
 
 @pytest.mark.parametrize(("bounds", "message"), [
-    ("[3.0, 4.0]", r"key 'g\.k' = 2\.0 N/m is outside its range \[3\.0, 4\.0\]"),
+    ("[3.0, 4.0]", r"key 'g\.k' = 2\.0 is outside its range \[3\.0, 4\.0\] \(unit 'N/m'\)"),
     ("[4.0, 1.0]", r"key 'g\.k' has range \[4\.0, 1\.0\] with lo > hi"),
     ("[1.0]", r"key 'g\.k' has range \[1\.0\], expected \[lo, hi\]"),
     ('["a", 2.0]', r"key 'g\.k' has range .*expected \[lo, hi\]"),

@@ -44,7 +44,7 @@ def test_value_outside_its_stated_range_is_refused_naming_the_key(tmp_path):
     path = _rewrite(tmp_path, "contact_stiffness = { value = 2.0e4",
                     "contact_stiffness = { value = 2.0e6")
     with pytest.raises(ParameterFileError,
-                       match=r"ground.contact_stiffness' = 2000000.0 N/m is outside its range"):
+                       match=r"ground.contact_stiffness' = 2000000.0 is outside its range"):
         load_biped_parameters(path)
 
 
