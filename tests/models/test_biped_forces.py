@@ -85,6 +85,7 @@ print(repr(float(ctx[C_FORCES + 3])))
 """
 
 
+@pytest.mark.slow  # compiles the kernels three times in a fresh copy: ~20-40 s
 def test_compiled_kernel_follows_an_edit_of_the_force_law_despite_numba_cache(tmp_path):
     """Regression: numba's cache stamps a function with its own file only, so the compiled
     backend (compiled_physics.py, which inlines biped_forces.py) kept running the old force law

@@ -75,6 +75,7 @@ print(repr(float(ctx[C_FORCES + 3])))
 """
 
 
+@pytest.mark.slow  # compiles the kernels three times in a fresh copy: ~20-40 s
 def test_exudyn_stage_follows_an_edit_of_the_force_law_despite_numba_cache(tmp_path):
     """The stage function (exudyn_callback.py) inlines biped_forces.py; numba stamps its cache
     with the stage's own file, so without the hash-keyed cache directory an edit of the force
