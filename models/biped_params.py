@@ -17,7 +17,7 @@ import numpy as np
 from cosim.errors import ParameterFileError
 from cosim.parameters import ParameterSet, load_parameters
 from models.leg import LegGeometry
-from models.motor_parameters import DRIVE_FIELDS, DriveParameters
+from models.motor_parameters import DECAY_MODES, DRIVE_FIELDS, DriveParameters
 
 _POSITIVE = 1e-12
 _SPEC: dict[str, tuple[str, str, float | None, float | None]] = {
@@ -49,6 +49,16 @@ _SPEC: dict[str, tuple[str, str, float | None, float | None]] = {
     "stick_stiffness": ("ground.stick_stiffness", "N/m", 0.0, None),
     "stick_damping": ("ground.stick_damping", "N*s/m", 0.0, None),
     "internal_step": ("simulation.internal_step", "s", 1e-7, 0.1),
+    "gear_coulomb_torque": ("gearhead.coulomb_torque", "N*m", 0.0, None),
+    "gear_stick_stiffness": ("gearhead.stick_stiffness", "N*m/rad", 0.0, None),
+    "gear_stick_damping": ("gearhead.stick_damping", "N*m*s/rad", 0.0, None),
+    "hip_damping": ("joints.hip_damping", "N*m*s/rad", 0.0, None),
+    "knee_damping": ("joints.knee_damping", "N*m*s/rad", 0.0, None),
+    "knee_arm_taper": ("routing.knee_arm_taper", "1", 0.0, 0.9),
+    "knee_spring_stiffness": ("joints.knee_spring_stiffness", "N*m/rad", 0.0, None),
+    "knee_pretension": ("joints.knee_pretension", "N*m", None, None),
+    "wrap_friction": ("joints.wrap_friction", "1", 0.0, 1.0),
+    "wrap_friction_speed": ("joints.wrap_friction_speed", "rad/s", _POSITIVE, None),
 }
 # DriveParameters field -> BipedParameters field, where the names differ
 _DRIVE_NAMES = {"viscous_friction": "motor_viscous_friction",
@@ -107,7 +117,20 @@ class BipedParameters:
     stick_stiffness: float
     stick_damping: float
     internal_step: float
+    gear_efficiency_back: float
+    efficiency_switch_power: float
+    gear_coulomb_torque: float
+    gear_stick_stiffness: float
+    gear_stick_damping: float
+    hip_damping: float
+    knee_damping: float
+    knee_arm_taper: float
+    knee_spring_stiffness: float
+    knee_pretension: float
+    wrap_friction: float
+    wrap_friction_speed: float
     moment_arms: tuple[tuple[float, float], ...]
+    decay_mode: str = "brake"
 
     @property
     def leg(self) -> LegGeometry:
@@ -128,11 +151,13 @@ class BipedParameters:
 
     @property
     def reflected_damping(self) -> float:
-        """Torque per output speed of an unpowered motor, eta N^2 (k_t^2/R + b_v) (N m s/rad)."""
+        """Torque per output speed of an unpowered, braking motor back-driven fast enough that
+        the gearhead is fully in its back-driven regime: N^2 (k_t^2/R + b_v) / eta_b
+        (N m s/rad); a coasting motor loses the k_t^2/R part."""
         kt = self.torque_constant
-        return self.gear_efficiency * self.gear_ratio**2 * (
-            kt * kt / self.terminal_resistance + self.motor_viscous_friction
-        )
+        electrical = kt * kt / self.terminal_resistance if self.decay_mode == "brake" else 0.0
+        return self.gear_ratio**2 * (electrical + self.motor_viscous_friction) / (
+            self.gear_efficiency_back)
 
     @property
     def total_mass(self) -> float:
@@ -153,9 +178,12 @@ class BipedParameters:
             raise ParameterFileError(f"{origin}: joint_limits.knee_min must be < knee_max")
         if self.thigh_com > self.thigh_length or self.shank_com > self.shank_length:
             raise ParameterFileError(f"{origin}: mass.*_com must lie within the segment length")
+        if self.decay_mode not in DECAY_MODES:
+            raise ParameterFileError(f"{origin}: pwm.decay_mode must be one of {DECAY_MODES}, "
+                                     f"got {self.decay_mode!r}")
         for f in fields(self):
             value = getattr(self, f.name)
-            if f.name != "moment_arms" and not np.isfinite(value):
+            if f.name not in ("moment_arms", "decay_mode") and not np.isfinite(value):
                 raise ParameterFileError(f"{origin}: {f.name} = {value} is not finite")
 
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields
 
+from cosim.errors import ParameterFileError
 from cosim.parameters import ParameterSet
 
 _POSITIVE = 1e-12
@@ -24,11 +25,15 @@ _SPEC: dict[str, tuple[str, str, float | None, float | None]] = {
     "viscous_friction": ("motor.viscous_friction", "N*m*s/rad", 0.0, None),
     "friction_velocity": ("motor.friction_velocity", "rad/s", _POSITIVE, None),
     "pwm_max_count": ("pwm.max_count", "1", 1.0, None),
-    "pwm_max_voltage": ("pwm.max_voltage", "V", 0.0, 1000.0),
+    "pwm_max_voltage": ("pwm.max_voltage", "V", _POSITIVE, 1000.0),
     "gear_ratio": ("gearhead.ratio", "1", _POSITIVE, 10000.0),
     "gear_efficiency": ("gearhead.efficiency", "1", _POSITIVE, 1.0),
+    "gear_efficiency_back": ("gearhead.efficiency_back", "1", _POSITIVE, 1.0),
+    "efficiency_switch_power": ("gearhead.efficiency_switch_power", "W", _POSITIVE, None),
     "spool_radius": ("routing.spool_radius", "m", _POSITIVE, 0.1),
 }
+DECAY_MODES = ("brake", "coast")
+"""What the motor driver does at PWM off: short the terminals, or leave them open."""
 
 
 @dataclass(frozen=True)
@@ -47,21 +52,40 @@ class DriveParameters:
     pwm_max_count: float  # 1, PWM full scale
     pwm_max_voltage: float  # V, terminal voltage at full-scale PWM
     gear_ratio: float  # 1
-    gear_efficiency: float  # 1
+    gear_efficiency: float  # 1, driving: output torque eta N tau_m
+    gear_efficiency_back: float  # 1, back-driven: the load must overcome N tau_m / eta
+    efficiency_switch_power: float  # W, motor power over which the two efficiencies blend
     spool_radius: float  # m
+    decay_mode: str  # "brake" or "coast": the driver at PWM off
 
     @classmethod
     def from_parameter_set(cls, params: ParameterSet) -> DriveParameters:
         """Read every drive key, checking its unit and range (errors name file and key)."""
-        return cls(**{
+        values: dict[str, float | str] = {
             name: float(params.require(key, unit, minimum=lo, maximum=hi))
             for name, (key, unit, lo, hi) in _SPEC.items()
-        })
+        }
+        return cls(**values, decay_mode=_decay_mode(params))
+
+    @property
+    def brake(self) -> float:
+        """1.0 if the driver shorts the winding at PWM off (brake), 0.0 if it leaves it open."""
+        return 1.0 if self.decay_mode == "brake" else 0.0
 
     @property
     def max_tendon_speed(self) -> float:
         """No-load tendon speed (m/s): motor no-load speed through the gearhead, times the spool."""
         return self.no_load_speed / self.gear_ratio * self.spool_radius
+
+
+def _decay_mode(params: ParameterSet) -> str:
+    """``pwm.decay_mode``, unit "1", one of :data:`DECAY_MODES`."""
+    decay = params.quantity("pwm.decay_mode")
+    if decay.unit != "1" or decay.value not in DECAY_MODES:
+        raise ParameterFileError(
+            f"{params.origin}: pwm.decay_mode must be one of {DECAY_MODES} with unit '1', "
+            f"got {decay.value!r} [{decay.unit}]")
+    return str(decay.value)
 
 
 DRIVE_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(DriveParameters))

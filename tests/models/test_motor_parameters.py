@@ -15,7 +15,7 @@ from models.motor_parameters import DriveParameters
 from models.tendon_motor import MotorParameters
 
 MOTOR_HAND = {  # the paper file's [motor], [pwm], [gearhead] and routing.spool_radius
-    "pwm_max": 255.0, "supply_voltage": 24.0, "terminal_resistance": 10.0,
+    "pwm_max": 255.0, "supply_voltage": 8.5, "terminal_resistance": 10.0,
     "torque_constant": 0.0245, "rotor_inertia": 8.0e-8, "no_load_current": 0.02,
     "viscous_friction": 1.0e-7, "friction_velocity": 10.0, "gear_ratio": 21.0,
     "gear_efficiency": 0.75, "spool_radius": 0.008,
@@ -37,7 +37,7 @@ def _rewrite(tmp_path: Path, old: str, new: str) -> Path:
 
 def test_reader_gives_the_paper_drive_and_its_no_load_tendon_speed():
     d = DriveParameters.from_parameter_set(load_parameters(PAPER_BIPED))
-    assert (d.pwm_max_count, d.pwm_max_voltage, d.nominal_voltage) == (255.0, 24.0, 24.0)
+    assert (d.pwm_max_count, d.pwm_max_voltage, d.nominal_voltage) == (255.0, 8.5, 24.0)
     assert (d.terminal_resistance, d.terminal_inductance, d.torque_constant) == (10.0, 5e-4,
                                                                                  0.0245)
     assert (d.rotor_inertia, d.no_load_current, d.no_load_speed) == (8e-8, 0.02, 970.0)
@@ -56,7 +56,7 @@ def test_tendon_motor_reads_the_paper_motor_numbers():
 
 def test_plant_reads_the_paper_motor_numbers():
     p = load_biped_parameters(PAPER_BIPED)
-    assert (p.pwm_max_count, p.pwm_max_voltage, p.nominal_voltage) == (255.0, 24.0, 24.0)
+    assert (p.pwm_max_count, p.pwm_max_voltage, p.nominal_voltage) == (255.0, 8.5, 24.0)
     assert (p.terminal_resistance, p.terminal_inductance, p.torque_constant) == (10.0, 5e-4,
                                                                                  0.0245)
     assert (p.rotor_inertia, p.no_load_current, p.no_load_speed) == (8e-8, 0.02, 970.0)
