@@ -5,7 +5,7 @@ with the runtime chosen by ``--runtime`` (the project's ``tendon-cosim`` or the 
 ``pythonfmu``), then runs each in a fresh child process ``--runs`` times per host: FMPy
 (simulate_fmu / simulate_ssp), libcosim (FMI 2 only) and the project's master (``load_fmu`` +
 Master; ``tendon-cosim simulate`` for the SSP). Prints, per host and target, how many runs exited
-0 and how many aborted (exit 134 = SIGABRT, glibc's "corrupted double-linked list"); with
+0 and how many aborted (SIGABRT, a shell's exit 134: glibc's "corrupted double-linked list"); with
 ``--json`` the counts as one JSON object on the last line.
 
     python benchmarks/fmu_exit_stress.py [--runs 50] [--runtime pythonfmu] [--targets ssp]

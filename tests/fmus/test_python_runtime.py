@@ -8,6 +8,7 @@ from __future__ import annotations
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import textwrap
@@ -276,13 +277,34 @@ def test_install_runtime_replaces_the_linux_binary_and_the_generators_sources(tm
 
 # -- the builders' own runtime: the abort this runtime exists for ---------------------------------
 
-OLD_RUNS = 5  # the builders' tendon-motor FMI 2 FMU aborted in 10 of 10 such runs (FMPy, master)
+OLD_RUNS = 12  # at most; each alternates the two FMUs that aborted most in the stress runs
 
 
 @pytest.mark.slow
-def test_the_pythonfmu_runtime_still_aborts_at_exit_in_fresh_runs(tmp_path):
-    """The builders' own binary, in the runs above that exit 0 with the project's: glibc aborts
-    at the exit of at least one (134, "corrupted double-linked list")."""
-    old = export_python_fmu("tendon-motor", 2, tmp_path / "old.fmu", runtime="pythonfmu")
-    outcomes = [run_probe("fmpy-simulate", old) for _ in range(OLD_RUNS)]
-    assert 134 in [status for status, _ in outcomes], outcomes
+def test_the_pythonfmu_runtime_still_aborts_at_exit_in_fresh_runs(map_files, tmp_path):
+    """The builders' own binaries, in the fresh FMPy runs that exit 0 with the project's: glibc
+    aborts (SIGABRT, a shell's 134: "corrupted double-linked list") at the exit of at least one
+    of OLD_RUNS runs. How often comes and goes with the heap's layout (2 to 5 of 5 per FMU in
+    benchmarks/fmu_exit_stress.py --runtime pythonfmu), hence several runs of two FMUs."""
+    old = [export_python_fmu("tendon-motor", 2, tmp_path / "motors.fmu", runtime="pythonfmu"),
+           export_python_fmu("inverse-map", 3, tmp_path / "map.fmu", weights=map_files["l"],
+                             runtime="pythonfmu")]
+    outcomes = []
+    for k in range(OLD_RUNS):
+        outcomes.append(run_probe("fmpy-simulate", old[k % 2]))
+        if outcomes[-1][0] == -signal.SIGABRT:
+            break
+    assert outcomes[-1][0] == -signal.SIGABRT, outcomes
+    assert "corrupted" in outcomes[-1][1] or "free()" in outcomes[-1][1], outcomes[-1]
+
+
+def test_the_pythonfmu_runtime_needs_libpython_preloaded_in_a_c_host(c_host, tmp_path):
+    """What the project's runtime does without: the builders' binary does not even load in the
+    C host above (libpython's symbols are left to the host)."""
+    old = export_python_fmu("babbling-naive", 2, tmp_path / "old.fmu", runtime="pythonfmu")
+    folder = extract(old, tmp_path / "fmu")
+    args = [str(c_host), str(folder / "binaries" / "linux64" / "TendonCosimBabblingNaive.so"),
+            fmpy.read_model_description(str(old)).guid, (folder / "resources").as_uri(), "5",
+            "1", "1"]
+    done = subprocess.run(args, capture_output=True, text=True, env=child_env(), timeout=300)
+    assert done.returncode == 2 and "undefined symbol: _Py_NoneStruct" in done.stderr, done
