@@ -258,7 +258,7 @@ def test_a_failing_step_is_an_error_and_the_instance_resets_and_runs_again(pytho
 def test_an_fmu_refuses_an_instantiation_with_another_guid(python_fmus):
     slave, _ = fmpy_slave(python_fmus["babbling-naive", 2], 2, guid="{not-this-one}")
     with pytest.raises(Exception, match="Failed to instantiate"):
-        slave.instantiate()
+        instantiate_recording(slave, 2)
 
 
 def test_install_runtime_replaces_the_linux_binary_and_the_generators_sources(tmp_path):
