@@ -14,7 +14,10 @@
    DFA alpha of the foot-hip distance per leg, joint and foot tracking errors per leg.
 
 Seeds: ``SeedSequence(seed)`` spawns one child per stage (the babbler's seed, each leg's map),
-so a trial depends only on its seed and config, never on which process runs it or when.
+so a trial depends only on its seed and config, never on which process runs it or when; tracking
+draws no random numbers. Each stage's generators are made from its own seed when it starts, so
+a stage run after a resume from checkpoints (``experiments.checkpoints``) draws exactly the
+numbers it would have drawn in an uninterrupted trial.
 Sweep points share the seed on purpose (common random numbers across the swept parameter).
 """
 
@@ -31,6 +34,7 @@ import numpy as np
 from cosim.errors import ConfigError, MetricInputError
 from cosim.parameters import ParameterSet, load_parameters
 from cosim.unit import Unit
+from experiments.checkpoints import TrialCheckpoints
 from experiments.config import ExperimentConfig, build_dataclass
 from experiments.grid import TrialSpec
 from models.leg import foot_position
@@ -57,6 +61,8 @@ class TrialResult:
     metrics: dict[str, Any]
     series: dict[str, np.ndarray]
     durations: dict[str, float] = field(default_factory=dict)
+    resumed: tuple[str, ...] = ()
+    """Phases loaded from checkpoints instead of run (``babbling``, ``training``, ...)."""
 
 
 @dataclass(frozen=True)
@@ -88,25 +94,33 @@ def design(cfg: ExperimentConfig, params: ParameterSet | None = None) -> Any:
 
 
 def run_trial(
-    spec: TrialSpec, progress: Progress | None = None, trajectory: Any | None = None
+    spec: TrialSpec,
+    progress: Progress | None = None,
+    trajectory: Any | None = None,
+    checkpoints: TrialCheckpoints | None = None,
 ) -> TrialResult:
-    """Run one trial end to end; ``trajectory`` may be passed in when designed once per batch."""
+    """Run one trial end to end; ``trajectory`` may be passed in when designed once per batch.
+
+    With ``checkpoints``, each finished phase (babbling, the maps, each condition) is saved there
+    and a phase already saved is loaded instead of run: its duration is recorded as
+    ``<phase>_resumed`` (seconds to load) and its name listed in ``TrialResult.resumed``.
+    """
     report = progress or (lambda text: None)
     _limit_threads()
     cfg = spec.config
     params = _parameters_as_hashed(spec)
     seeds = trial_seeds(spec.seed)
-    clock = _Clock()
+    phases = _Phases(checkpoints)
     cpu0 = time.process_time()
     report("babbling")
-    babble = clock.time(
+    babble = phases.record(
         "babbling", run_babbling, cfg, params, spec.babbling, seeds.babbling, report
     )
     report("training")
-    maps, training = clock.time("training", train_maps, cfg, babble, seeds.maps)
+    maps, training = phases.training(cfg, babble, seeds.maps)
     if trajectory is None:
         report("trajectory")
-        trajectory = clock.time("trajectory", design, cfg, params)
+        trajectory = phases.clock.time("trajectory", design, cfg, params)
     tracks = {}
     for cond in cfg.conditions:
 
@@ -114,15 +128,16 @@ def run_trial(
             report(f"c{c} {text}")
 
         report_cond("")
-        tracks[cond.id] = clock.time(
+        tracks[cond.id] = phases.record(
             f"condition_{cond.id}", run_tracking, cfg, params, cond, trajectory, maps, report_cond
         )
+    clock = phases.clock
     report("metrics")
     metrics = clock.time("metrics", trial_metrics, cfg, babble, training, trajectory, tracks)
     series = clock.time("series", collect_series, babble, trajectory, tracks)
     clock.durations["total"] = sum(clock.durations.values())
     clock.durations["cpu_total"] = time.process_time() - cpu0
-    return TrialResult(spec.trial_id, metrics, series, clock.durations)
+    return TrialResult(spec.trial_id, metrics, series, clock.durations, tuple(phases.resumed))
 
 
 def preload() -> None:
@@ -354,6 +369,50 @@ class _Clock:
             return fn(*args)
         finally:
             self.durations[name] = time.perf_counter() - t0
+
+
+class _Phases:
+    """Runs the trial's phases on a clock, through its checkpoints when it has them."""
+
+    def __init__(self, checkpoints: TrialCheckpoints | None) -> None:
+        self.clock = _Clock()
+        self.checkpoints = checkpoints
+        self.resumed: list[str] = []
+        if checkpoints is not None:
+            checkpoints.open()
+
+    def record(self, name: str, fn: Callable[..., dict[str, np.ndarray]], *args: Any
+               ) -> dict[str, np.ndarray]:
+        """A recording phase (babbling, a condition): loaded if saved, else run and saved."""
+        cp = self.checkpoints
+        if cp is None:
+            return self.clock.time(name, fn, *args)
+        t0 = time.perf_counter()
+        saved = cp.load_record(name)
+        if saved is not None:
+            self.clock.durations[f"{name}_resumed"] = time.perf_counter() - t0
+            self.resumed.append(name)
+            return saved
+        rec = self.clock.time(name, fn, *args)
+        cp.save_record(name, rec)
+        return rec
+
+    def training(self, cfg: ExperimentConfig, babble: dict[str, np.ndarray],
+                 seeds: dict[str, int]) -> tuple[dict[str, Any], dict[str, Any]]:
+        """The maps of both legs: loaded if both are saved, else trained and saved."""
+        cp = self.checkpoints
+        if cp is None:
+            return self.clock.time("training", train_maps, cfg, babble, seeds)
+        t0 = time.perf_counter()
+        saved = {leg: cp.load_training(leg) for leg in LEGS}
+        if all(r is not None for r in saved.values()):
+            self.clock.durations["training_resumed"] = time.perf_counter() - t0
+            self.resumed.append("training")
+            return {leg: r.map for leg, r in saved.items()}, saved
+        maps, results = self.clock.time("training", train_maps, cfg, babble, seeds)
+        for leg in LEGS:
+            cp.save_training(leg, results[leg])
+        return maps, results
 
 
 def _limit_threads() -> None:

@@ -14,15 +14,18 @@ Only the runner writes the store (see ``experiments.store``): a row goes ``runni
 trial is handed out, then ``done`` (series file first) or ``failed`` with the error text. A trial
 that raises or diverges is recorded with its error; the batch goes on. Rerunning a config skips
 ``done`` and ``failed`` trials (``retry_failed`` runs the failed ones again) and re-runs trials
-left ``running`` by a runner that was killed. Results do not depend on the backend or the
+left ``running`` by a runner that was killed. A trial saves each finished phase (babbling, the
+maps, each condition) in ``RUN_DIR/checkpoints/<trial_id>/`` (:mod:`experiments.checkpoints`),
+so a trial interrupted by Ctrl-C or SIGTERM resumes after its last finished phase; its
+checkpoints are removed once its row is stored. Results do not depend on the backend or the
 number of workers: every random stream is seeded from the trial seed and torch uses 1 thread.
 Trials are handed out slowest first (:func:`longest_first`), and at the end the reference check
 compares each reference trial with the trial it repeats (``experiments.reference_check``).
 
 What runs one trial is a parameter (``trial``, default :func:`experiments.protocol.run_trial`):
-a function of (spec, progress, trajectory) that returns a ``TrialResult``. For the local and
-Dask backends it must be importable by name (a module-level function), since it is sent to the
-workers by reference.
+a function of (spec, progress, trajectory, checkpoints) that returns a ``TrialResult``. For the
+local and Dask backends it must be importable by name (a module-level function), since it is sent
+to the workers by reference.
 """
 
 from __future__ import annotations
@@ -39,7 +42,7 @@ import time
 import traceback
 import warnings
 from collections.abc import Callable, Iterable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import metadata
 from multiprocessing.connection import Connection, wait
 from pathlib import Path
@@ -48,14 +51,15 @@ from typing import Any
 
 from tqdm import tqdm
 
+from experiments.checkpoints import TrialCheckpoints, prune, remove_checkpoints, resumable
 from experiments.config import ExperimentConfig
 from experiments.grid import TrialSpec, expand
 from experiments.protocol import Progress, TrialResult, design, preload, run_trial
 from experiments.reference_check import ReferenceCheck, check_run
 from experiments.store import ResultStore
 
-TrialFunction = Callable[[TrialSpec, Progress | None, Any], TrialResult]
-"""Runs one trial: ``trial(spec, progress, trajectory) -> TrialResult``."""
+TrialFunction = Callable[[TrialSpec, Progress | None, Any, TrialCheckpoints | None], TrialResult]
+"""Runs one trial: ``trial(spec, progress, trajectory, checkpoints) -> TrialResult``."""
 
 PACKAGES = ("tendon-cosim", "numpy", "scipy", "torch", "exudyn", "casadi", "fmpy", "pydantic")
 
@@ -72,6 +76,8 @@ class BatchSummary:
     wall_s: float
     reference: ReferenceCheck | None = None
     """The twin check's verdict (None when the config has no ``[reference]`` trials)."""
+    resumed: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    """Trials of this run that resumed from checkpoints -> the phases they did not re-run."""
 
     @property
     def failed(self) -> int:
@@ -124,17 +130,20 @@ def run_batch(
             store.requeue(failed=retry_failed)
             status = {r.trial_id: r.status for r in store.trials()}
             todo = longest_first([s for s in specs if status[s.trial_id] == "pending"])
+            prune(run_dir, keep={s.trial_id for s in todo})
             n_workers = cfg.workers if workers is None else workers
-            backend = _backend(n_workers, dask_address)
-            events = backend(todo, Designs(todo), trial)
-            _drive(store, events, len(specs), len(specs) - len(todo), show_progress)
+            backend = _backend(n_workers, dask_address, run_dir)
+            resumed: dict[str, tuple[str, ...]] = {}
+            with contextlib.closing(backend(todo, Designs(todo), trial)) as events:
+                _drive(store, events, len(specs), len(specs) - len(todo), show_progress,
+                       resumed, resumable(run_dir, [s.trial_id for s in todo]))
             counts = store.counts()
             reference = check_run(store.trials(), cfg.reference.rtol, cfg.reference.atol)
     finally:
         store.close()
     return BatchSummary(
         run_dir, len(specs), len(todo), len(specs) - len(todo), counts,
-        time.perf_counter() - t0, reference,
+        time.perf_counter() - t0, reference, resumed,
     )
 
 
@@ -197,8 +206,15 @@ class Designs:
 
 
 def _drive(
-    store: ResultStore, events: Iterator[Event], total: int, finished: int, show_progress: bool
+    store: ResultStore,
+    events: Iterator[Event],
+    total: int,
+    finished: int,
+    show_progress: bool,
+    resumed: dict[str, tuple[str, ...]],
+    on_disk: dict[str, list[str]],
 ) -> None:
+    """Store the backend's events; ``resumed`` collects the phases each trial loaded."""
     versions = package_versions()
     phases: dict[str, str] = {}
     with tqdm(
@@ -210,8 +226,11 @@ def _drive(
         disable=not show_progress,
         file=sys.stderr,
     ) as bar:
+        if on_disk:
+            bar.write(f"resuming {len(on_disk)} trial(s) from their checkpoints "
+                      f"({store.run_dir / 'checkpoints'})")
         try:
-            _consume(store, events, bar, phases, versions)
+            _consume(store, events, bar, phases, versions, resumed)
         except KeyboardInterrupt:
             for trial_id in phases:
                 store.mark_pending(trial_id)
@@ -224,6 +243,7 @@ def _consume(
     bar: tqdm,
     phases: dict[str, str],
     versions: dict[str, str],
+    resumed: dict[str, tuple[str, ...]],
 ) -> None:
     for ev in events:
         if ev.kind == "started":
@@ -234,10 +254,13 @@ def _consume(
         elif ev.kind == "done":
             assert ev.result is not None
             store.mark_done(ev.trial_id, ev.result.metrics, ev.result.durations, ev.result.series)
+            if ev.result.resumed:
+                resumed[ev.trial_id] = ev.result.resumed
         elif ev.kind == "failed":
             store.mark_failed(ev.trial_id, ev.text, ev.durations)
             bar.write(f"trial {ev.trial_id} failed: {ev.text.splitlines()[0]}")
         if ev.kind in ("done", "failed"):
+            remove_checkpoints(store.run_dir, ev.trial_id)
             phases.pop(ev.trial_id, None)
             bar.update(1)
         bar.set_postfix_str(" | ".join(f"{_short(t)}: {p}" for t, p in phases.items()))
@@ -251,15 +274,20 @@ TrajectoryOf = Callable[[TrialSpec], Any]
 
 
 def _backend(
-    workers: int, dask_address: str | None
+    workers: int, dask_address: str | None, run_dir: Path
 ) -> Callable[[list[TrialSpec], TrajectoryOf, TrialFunction], Iterator[Event]]:
     if dask_address is not None:
         return lambda specs, trajectory_of, trial: run_on_dask(
-            specs, trajectory_of, dask_address, trial)
+            specs, trajectory_of, dask_address, trial, run_dir)
     if workers == 0:
-        return run_inline
+        return lambda specs, trajectory_of, trial: run_inline(
+            specs, trajectory_of, trial, run_dir)
     return lambda specs, trajectory_of, trial: run_on_processes(
-        specs, trajectory_of, workers, trial)
+        specs, trajectory_of, workers, trial, run_dir)
+
+
+def _checkpoints(run_dir: Path | None, spec: TrialSpec) -> TrialCheckpoints | None:
+    return None if run_dir is None else TrialCheckpoints.of(run_dir, spec)
 
 
 # -- a trial, wherever it runs ------------------------------------------------------------------
@@ -268,16 +296,17 @@ def execute(
     trajectory: Any,
     progress: Progress | None = None,
     trial: TrialFunction = run_trial,
+    checkpoints: TrialCheckpoints | None = None,
 ) -> tuple[str, Any]:
-    """Run one trial with ``trial``; ``("done", TrialResult)`` or ``("failed", (error text,
-    durations))``.
+    """Run one trial with ``trial`` (resuming from ``checkpoints`` when given); ``("done",
+    TrialResult)`` or ``("failed", (error text, durations))``.
 
     Every error a trial raises (a diverged plant, bad data, a bug) is recorded, not re-raised:
     one trial's failure must not stop the batch. The text ends with the traceback's last lines.
     """
     t0 = time.perf_counter()
     try:
-        return "done", trial(spec, progress, trajectory)
+        return "done", trial(spec, progress, trajectory, checkpoints)
     except Exception as exc:  # recorded in the store, with its traceback
         tb = "".join(traceback.format_exception(exc)[-6:])
         return "failed", (f"{type(exc).__name__}: {exc}\n{tb}", {"total": time.perf_counter() - t0})
@@ -292,12 +321,13 @@ def _events_of(spec: TrialSpec, outcome: tuple[str, Any], worker: str) -> Event:
 
 
 def run_inline(specs: list[TrialSpec], trajectory_of: TrajectoryOf,
-               trial: TrialFunction = run_trial) -> Iterator[Event]:
-    """Run trials one after another in this process."""
+               trial: TrialFunction = run_trial, run_dir: Path | None = None) -> Iterator[Event]:
+    """Run trials one after another in this process (checkpointed under ``run_dir`` if given)."""
     for spec in specs:
         trajectory = trajectory_of(spec)
         yield Event("started", spec.trial_id, "inline")
-        yield _events_of(spec, execute(spec, trajectory, trial=trial), "inline")
+        outcome = execute(spec, trajectory, trial=trial, checkpoints=_checkpoints(run_dir, spec))
+        yield _events_of(spec, outcome, "inline")
 
 
 # -- local worker processes ---------------------------------------------------------------------
@@ -317,11 +347,12 @@ class _Worker:
         child.close()
         self.task: TrialSpec | None = None
 
-    def give(self, spec: TrialSpec, trajectory: Any) -> None:
+    def give(self, spec: TrialSpec, trajectory: Any, checkpoints: TrialCheckpoints | None
+             ) -> None:
         """Hand a trial over; if the process is already dead, its death is reported for it."""
         self.task = spec
         with contextlib.suppress(OSError):
-            self.conn.send((spec, trajectory))
+            self.conn.send((spec, trajectory, checkpoints))
 
     def stop(self) -> None:
         """End a worker whose death was already reported as its trial's failure."""
@@ -359,9 +390,14 @@ class WorkerExitWarning(RuntimeWarning):
 
 def run_on_processes(
     specs: list[TrialSpec], trajectory_of: TrajectoryOf, workers: int,
-    trial: TrialFunction = run_trial,
+    trial: TrialFunction = run_trial, run_dir: Path | None = None,
 ) -> Iterator[Event]:
-    """Run trials on ``workers`` spawned processes; a crashed worker fails only its trial."""
+    """Run trials on ``workers`` spawned processes; a crashed worker fails only its trial.
+
+    Closed before the batch is through (an interrupt), it kills the workers still running a
+    trial at once rather than waiting for their trials: what they finished is in the trials'
+    checkpoints (under ``run_dir``), and their rows go back to ``pending``.
+    """
     ctx = mp.get_context("spawn")
     queue = list(reversed(specs))
     pool = [_Worker(ctx, i + 1, trial) for i in range(min(workers, len(specs)))]
@@ -371,7 +407,7 @@ def run_on_processes(
             for w in pool:
                 if w.task is None and queue:
                     spec = queue.pop()
-                    w.give(spec, trajectory_of(spec))
+                    w.give(spec, trajectory_of(spec), _checkpoints(run_dir, spec))
                     yield Event("started", spec.trial_id, w.name)
             busy = [w for w in pool if w.task is not None]
             ready = wait([w.conn for w in busy] + [w.process.sentinel for w in busy])
@@ -386,6 +422,12 @@ def run_on_processes(
                         started += 1
                         pool[pool.index(w)] = _Worker(ctx, started, trial)
     finally:
+        for w in pool:
+            if w.task is not None:  # interrupted mid-trial
+                w.process.kill()
+                w.process.join()
+                w.conn.close()
+        pool = [w for w in pool if w.task is None]
         for w in pool:  # all at once: each takes ~1 s to exit, they need not queue for it
             w.ask_to_stop()
         for w in pool:
@@ -443,12 +485,12 @@ def _serve(conn: Connection, trial: TrialFunction) -> None:
             return
         if task is None:
             return
-        spec, trajectory = task
+        spec, trajectory, checkpoints = task
 
         def progress(text: str, trial_id: str = spec.trial_id) -> None:
             conn.send(("phase", trial_id, text))
 
-        kind, payload = execute(spec, trajectory, progress, trial)
+        kind, payload = execute(spec, trajectory, progress, trial, checkpoints)
         conn.send((kind, spec.trial_id, payload))
 
 
@@ -470,10 +512,11 @@ PROGRESS_TOPIC = "tendon-cosim-trial-phase"
 """Dask event topic of the trials' phase reports: ``(trial_id, text)`` messages."""
 
 
-def dask_task(spec: TrialSpec, trajectory: Any,
-              trial: TrialFunction = run_trial) -> tuple[str, Any]:
+def dask_task(spec: TrialSpec, trajectory: Any, trial: TrialFunction = run_trial,
+              checkpoints: TrialCheckpoints | None = None) -> tuple[str, Any]:
     """The function a Dask worker runs for one trial (single-threaded numerics); its phase
-    reports go to the client as events on :data:`PROGRESS_TOPIC`."""
+    reports go to the client as events on :data:`PROGRESS_TOPIC`; its checkpoints are written
+    at the run directory's path on the worker's host (see :mod:`experiments.checkpoints`)."""
     from distributed import get_worker
 
     worker = get_worker()
@@ -481,12 +524,12 @@ def dask_task(spec: TrialSpec, trajectory: Any,
     def progress(text: str) -> None:
         worker.log_event(PROGRESS_TOPIC, (spec.trial_id, text))
 
-    return execute(spec, trajectory, progress, trial)
+    return execute(spec, trajectory, progress, trial, checkpoints)
 
 
 def run_on_dask(
     specs: list[TrialSpec], trajectory_of: TrajectoryOf, address: str,
-    trial: TrialFunction = run_trial,
+    trial: TrialFunction = run_trial, run_dir: Path | None = None,
 ) -> Iterator[Event]:
     """Run trials as tasks on the Dask scheduler at ``address``; KilledWorker fails the trial.
 
@@ -508,7 +551,8 @@ def run_on_dask(
         def submit() -> Event:
             spec = queue.pop()
             fut = client.submit(dask_task, spec, trajectory_of(spec), trial,
-                                key=f"trial-{spec.trial_id}", pure=False, retries=0)
+                                _checkpoints(run_dir, spec), key=f"trial-{spec.trial_id}",
+                                pure=False, retries=0)
             futures[fut] = spec
             running.add(fut)
             return Event("started", spec.trial_id, f"dask {address}")

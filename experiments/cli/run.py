@@ -7,6 +7,13 @@ trial starts; nothing is run); 3 when the batch finished but some trials failed 
 are in the database and the report; ``--allow-failures`` turns this into 0); 4 when the reference
 check failed (a trial and its re-run on the other plant backend disagree; see the report); 130
 when interrupted (run the same command to resume).
+
+Interrupted (Ctrl-C, SIGTERM): finished trials are in the database; a trial in flight keeps its
+finished phases (babbling, the trained maps, each tracking condition) in
+``RUN_DIR/checkpoints/<trial_id>/``, written atomically and keyed by the trial's config and
+parameter-file hashes. The same command resumes such a trial after its last finished phase,
+with the metrics an uninterrupted run gives; a trial's checkpoints are removed once its row is
+stored. With Dask workers on other hosts, the run directory must be at the same path there.
 """
 
 from __future__ import annotations
@@ -86,13 +93,14 @@ def run(
             show_progress=not no_progress,
         )
     except KeyboardInterrupt:
-        raise CliError("interrupted: finished trials are saved; run the same command to resume",
-                       ExitCode.INTERRUPTED) from None
+        raise CliError("interrupted: finished trials are saved, and the finished phases of the "
+                       f"trials in flight are in {run_dir / 'checkpoints'}; run the same "
+                       "command to resume", ExitCode.INTERRUPTED) from None
     c = summary.counts
     click.echo(
         f"trials: {c['done']} done, {c['failed']} failed of {summary.total} "
-        f"({summary.ran} run now, {summary.skipped} already finished) "
-        f"in {summary.wall_s:.1f} s"
+        f"({summary.ran} run now{_resumed(summary.resumed)}, {summary.skipped} already "
+        f"finished) in {summary.wall_s:.1f} s"
     )
     if summary.reference is not None:
         click.echo(summary.reference.describe(), err=not summary.reference.ok)
@@ -110,6 +118,10 @@ def run(
         raise CliError("the reference check failed (see the line above): this run's results "
                        "are not vouched for by the reference plant; see the report",
                        ExitCode.REFERENCE_MISMATCH)
+
+
+def _resumed(resumed: dict[str, tuple[str, ...]]) -> str:
+    return f", {len(resumed)} resumed from checkpoints" if resumed else ""
 
 
 def _report(run_dir: Path) -> Path:

@@ -14,6 +14,7 @@ import os
 from typing import Any
 
 from cosim.errors import CosimError
+from experiments.checkpoints import TrialCheckpoints
 from experiments.grid import TrialSpec
 from experiments.protocol import Progress, TrialResult, run_trial
 
@@ -23,30 +24,34 @@ class TrialFailure(CosimError):
 
 
 def fail_seed_2(spec: TrialSpec, progress: Progress | None = None,
-                trajectory: Any = None) -> TrialResult:
+                trajectory: Any = None, checkpoints: TrialCheckpoints | None = None
+                ) -> TrialResult:
     """Seed 2 fails (naive: raises; natural: aborts its process); every other trial runs."""
     if spec.seed == 2:
         if spec.babbling == "naive":
             raise TrialFailure("trial made to fail by the test: raise")
         os.abort()
-    return run_trial(spec, progress, trajectory)
+    return run_trial(spec, progress, trajectory, checkpoints)
 
 
 def always_raise(spec: TrialSpec, progress: Progress | None = None,
-                 trajectory: Any = None) -> TrialResult:
+                 trajectory: Any = None, checkpoints: TrialCheckpoints | None = None
+                ) -> TrialResult:
     """Every trial raises."""
     raise TrialFailure(f"trial made to fail by the test: raise ({spec.trial_id})")
 
 
 def segfault(spec: TrialSpec, progress: Progress | None = None,
-             trajectory: Any = None) -> TrialResult:
+             trajectory: Any = None, checkpoints: TrialCheckpoints | None = None
+                ) -> TrialResult:
     """Every trial reads address 0: the process dies of SIGSEGV."""
     ctypes.string_at(0)
     raise AssertionError("unreachable: reading address 0 returned")
 
 
 def abort_at_exit(spec: TrialSpec, progress: Progress | None = None,
-                  trajectory: Any = None) -> TrialResult:
+                  trajectory: Any = None, checkpoints: TrialCheckpoints | None = None
+                ) -> TrialResult:
     """Every trial raises, and its process aborts when its interpreter ends."""
     atexit.register(os.abort)
     raise TrialFailure(f"trial made to fail by the test: raise, abort at exit ({spec.trial_id})")
