@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import os
 import signal
 import subprocess
@@ -27,8 +26,14 @@ def one_trial():
     return expand(tiny_config(seeds=[0], **{"babbling.types": ["naive"]}))[0]
 
 
+def keyed(run_dir: Path, config_hash: str = "a" * 64) -> TrialCheckpoints:
+    """Checkpoints of a trial ``t`` with a given config hash (the key :meth:`of` builds)."""
+    key = {"trial_id": "t", "config_hash": config_hash, "parameter_sha256": "", "seed": 0}
+    return TrialCheckpoints(checkpoint_dir(run_dir, "t"), key)
+
+
 def test_record_round_trip_is_exact(tmp_path):
-    cp = TrialCheckpoints.of(tmp_path, one_trial())
+    cp = keyed(tmp_path)
     cp.open()
     rng = np.random.default_rng(1)
     record = {"time": np.arange(5) * 0.005, "plant.q_hip_l": rng.standard_normal(5)}
@@ -40,6 +45,7 @@ def test_record_round_trip_is_exact(tmp_path):
     assert cp.load_record("condition_1") is None
 
 
+@pytest.mark.slow
 def test_training_round_trip_predicts_bit_identically(tmp_path):
     from controllers.inverse_map import TrainingOptions, train_inverse_map
 
@@ -47,7 +53,7 @@ def test_training_round_trip_predicts_bit_identically(tmp_path):
     x = rng.uniform(-1.0, 1.0, (200, 6))
     y = 127.5 * (1.0 + np.tanh(x[:, :3]))
     result = train_inverse_map(x, y, options=TrainingOptions(max_epochs=3), seed=5)
-    cp = TrialCheckpoints.of(tmp_path, one_trial())
+    cp = keyed(tmp_path)
     cp.open()
     cp.save_training("l", result)
     back = cp.load_training("l")
@@ -64,11 +70,10 @@ def test_training_round_trip_predicts_bit_identically(tmp_path):
 
 
 def test_checkpoints_of_another_config_hash_are_emptied_not_reused(tmp_path):
-    spec = one_trial()
-    old = TrialCheckpoints.of(tmp_path, dataclasses.replace(spec, config_hash="0" * 64))
+    old = keyed(tmp_path, config_hash="0" * 64)
     old.open()
     old.save_record("babbling", {"time": np.zeros(3)})
-    cp = TrialCheckpoints.of(tmp_path, spec)
+    cp = keyed(tmp_path)
     assert cp.directory == old.directory
     cp.open()
     assert cp.finished() == [] and cp.load_record("babbling") is None

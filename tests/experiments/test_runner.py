@@ -57,6 +57,7 @@ def test_local_batch_finishes_every_healthy_trial(parallel):
             assert row.seed in (0, 1) and row.error is None
             assert st.load_series(row.trial_id)["c3.time"].size > 1
             assert row.versions["numpy"] and row.durations["total"] > 0
+    assert list((summary.run_dir / "checkpoints").iterdir()) == []  # done and failed: removed
 
 
 def test_trial_that_raises_is_recorded_with_its_error(parallel):
@@ -139,6 +140,7 @@ def test_dask_cluster_on_loopback_runs_a_batch_with_the_same_metrics(serial, tmp
         errors = {r.babbling: r.error for r in st.trials(status="failed")}
     assert errors["naive"].startswith("TrialFailure")
     assert errors["natural"].startswith("KilledWorker")
+    assert list((summary.run_dir / "checkpoints").iterdir()) == []
     dask_metrics, ref = metrics_by_id(summary.run_dir), metrics_by_id(serial.run_dir)
     for trial_id, metrics in dask_metrics.items():
         assert ref[trial_id] == metrics

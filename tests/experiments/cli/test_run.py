@@ -113,4 +113,5 @@ def test_sigterm_exits_130_with_one_line_saying_how_to_resume(tmp_path):
             proc.kill()
     assert proc.returncode == ExitCode.INTERRUPTED, stderr
     assert stderr.strip().splitlines()[-1] == (
-        "error: interrupted: finished trials are saved; run the same command to resume")
+        "error: interrupted: finished trials are saved, and the finished phases of the trials in "
+        f"flight are in {tmp_path / 'tiny' / 'checkpoints'}; run the same command to resume")
