@@ -5,6 +5,8 @@ from controllers.babbling import naive_babbling as naive_babbling
 from controllers.babbling import natural_babbling as natural_babbling
 from controllers.babbling_naive import NaiveConfig as NaiveConfig
 from controllers.babbling_natural import NaturalConfig as NaturalConfig
+from controllers.errors import TrainingDataError as TrainingDataError
+from controllers.errors import TrajectoryInfeasibleError as TrajectoryInfeasibleError
 from controllers.inverse_map_net import InverseMap as InverseMap
 from controllers.inverse_map_unit import InverseMapUnit as InverseMapUnit
 from controllers.leg_parameters import LegParameters as LegParameters

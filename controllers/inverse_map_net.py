@@ -16,8 +16,8 @@ from typing import Any
 
 import numpy as np
 
+from controllers.errors import TrainingDataError
 from controllers.mlp_kernel import tanh_mlp_forward
-from cosim.errors import TrainingDataError
 
 INPUTS: tuple[str, ...] = ("q_hip", "q_knee", "dq_hip", "dq_knee", "ddq_hip", "ddq_knee")
 N_IN, N_HIDDEN, N_OUT = 6, 15, 3

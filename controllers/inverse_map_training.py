@@ -18,10 +18,10 @@ from dataclasses import dataclass, field
 import numpy as np
 import torch
 
+from controllers.errors import TrainingDataError
 from controllers.inverse_map_net import INPUTS, N_HIDDEN, N_IN, N_OUT, PWM_MAX, InverseMap
 from controllers.levenberg_marquardt import LevenbergMarquardt, LMOptions, forward
 from controllers.nguyen_widrow import nguyen_widrow
-from cosim.errors import TrainingDataError
 
 TRAINERS: tuple[str, ...] = ("adam", "lm")
 OUTPUTS: tuple[str, ...] = ("pwm_1", "pwm_2", "pwm_3")

@@ -24,8 +24,8 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from controllers.errors import TrajectoryInfeasibleError
 from controllers.leg_parameters import LegParameters, as_leg_parameters
-from cosim.errors import TrajectoryInfeasibleError
 from cosim.parameters import ParameterSet
 from models.leg import (
     JOINTS,

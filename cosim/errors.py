@@ -83,30 +83,6 @@ class ParameterFileError(CosimError):
     """A parameter or configuration file is malformed; names the file and key."""
 
 
-class MetricInputError(CosimError):
-    """Data handed to a metric cannot give a meaningful value (empty, NaN, open path, bad shape)."""
-
-
-class ReportError(CosimError):
-    """A report cannot be made from a run directory (missing, empty, no finished trials)."""
-
-
-class ConfigError(ParameterFileError):
-    """An experiment configuration is invalid; the message names the file and the dotted key."""
-
-
-class StoreError(CosimError):
-    """A results store (run directory, SQLite database, time-series file) cannot be used."""
-
-
-class TrajectoryInfeasibleError(CosimError):
-    """A requested desired trajectory cannot be met; names the violated constraint group(s)."""
-
-    def __init__(self, message: str, constraints: tuple[str, ...]) -> None:
-        self.constraints = constraints
-        super().__init__(message)
-
-
 class UnitKindError(SystemDefinitionError):
     """A unit kind is unknown, or its builder refuses the arguments; names the kind and argument."""
 
@@ -121,20 +97,6 @@ class MasterError(CosimError):
 
 class LoopNotConvergedError(StepError):
     """Fixed-point iteration of an algebraic loop did not converge within its iteration budget."""
-
-
-class TrainingDataError(CosimError):
-    """Data given to train a learned map is unusable (NaN, wrong shape, too few samples, constant
-    input column); the message names the array, column and problem."""
-
-
-class RenderError(CosimError):
-    """A picture or animation cannot be made: unreadable run file, missing columns, no writer."""
-
-
-class FMUExportError(CosimError):
-    """A unit cannot be exported as an FMU: unknown unit kind, missing or unusable weights,
-    parameter or trajectory files, or a generator that failed; the message names which."""
 
 
 class SSPError(SystemFileError):

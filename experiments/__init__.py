@@ -8,6 +8,10 @@ from typing import Any
 # Public name -> defining module, imported on first use so ``import experiments`` stays light
 # (the report pulls in matplotlib, the runner torch).
 _LAZY: dict[str, str] = {
+    "ConfigError": "experiments.errors",
+    "MetricInputError": "experiments.errors",
+    "ReportError": "experiments.errors",
+    "StoreError": "experiments.errors",
     "write_report": "experiments.report",
     "summarise_run": "experiments.summary",
     "RunSummary": "experiments.summary",

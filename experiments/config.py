@@ -55,8 +55,9 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
-from cosim.errors import ConfigError, ParameterFileError
+from cosim.errors import ParameterFileError
 from cosim.toml_file import read_toml
+from experiments.errors import ConfigError
 
 BabblingKind = Literal["naive", "natural"]
 

@@ -31,11 +31,11 @@ from typing import Any
 
 import numpy as np
 
-from cosim.errors import ConfigError, MetricInputError
 from cosim.parameters import ParameterSet, load_parameters
 from cosim.unit import Unit
 from experiments.checkpoints import TrialCheckpoints
 from experiments.config import ExperimentConfig, build_dataclass
+from experiments.errors import ConfigError, MetricInputError
 from experiments.grid import TrialSpec
 from models.leg import foot_position
 

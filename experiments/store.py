@@ -43,8 +43,8 @@ from typing import Any
 
 import numpy as np
 
-from cosim.errors import StoreError
 from cosim.temp_files import temp_beside
+from experiments.errors import StoreError
 
 SCHEMA_VERSION = 2
 DB_NAME = "results.sqlite"

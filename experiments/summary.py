@@ -24,8 +24,8 @@ from typing import Any
 
 import numpy as np
 
-from cosim.errors import ReportError, StoreError
 from experiments.config import ReferenceConfig
+from experiments.errors import ReportError, StoreError
 from experiments.metrics.statistics import (
     Interval,
     TestResult,

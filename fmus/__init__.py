@@ -8,6 +8,7 @@ from typing import Any
 # Native (C) FMUs and the biped interop system, loaded on first use: Python FMUs import this
 # package at run time and need none of them.
 _LAZY = {
+    "FMUExportError": "fmus.errors",
     "export_native": "fmus.native",
     "native_model": "fmus.native",
     "NATIVE_UNITS": "fmus.native",

@@ -18,11 +18,11 @@ import zipfile
 from collections.abc import Mapping
 from pathlib import Path
 
-from cosim.errors import FMUExportError
 from cosim.fmi import load_fmu
 from cosim.ssp import write_ssp
 from cosim.system import System
 from cosim.unit import Unit
+from fmus.errors import FMUExportError
 from models import PAPER_BIPED
 from models.tendon_motor import CHANNELS
 

@@ -22,7 +22,7 @@ from pathlib import Path
 import casadi as ca
 import fmpy
 
-from cosim.errors import FMUExportError
+from fmus.errors import FMUExportError
 from fmus.model_description_repair import base_unit
 from fmus.native_model import NativeModel
 

@@ -24,7 +24,7 @@ from pathlib import Path
 import casadi as ca
 import fmpy
 
-from cosim.errors import FMUExportError
+from fmus.errors import FMUExportError
 from fmus.model_description_repair import write_unit_definitions
 from fmus.native_model import NativeModel
 

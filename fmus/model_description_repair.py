@@ -16,8 +16,8 @@ import zipfile
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
-from cosim.errors import FMUExportError
 from cosim.variables import Variable
+from fmus.errors import FMUExportError
 
 MODEL_DESCRIPTION = "modelDescription.xml"
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from cosim.errors import FMUExportError
+from fmus.errors import FMUExportError
 from fmus.native_model import NativeModel, inverse_map_model, tendon_motor_model
 
 NATIVE_UNITS: tuple[str, ...] = ("tendon-motor", "inverse-map")

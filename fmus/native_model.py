@@ -20,7 +20,7 @@ import numpy as np
 
 from controllers.inverse_map_net import INPUTS as MAP_INPUTS
 from controllers.inverse_map_net import PWM_MAX, InverseMap
-from cosim.errors import FMUExportError
+from fmus.errors import FMUExportError
 from models import PAPER_BIPED
 from models.tendon_motor import (
     _CASADI,

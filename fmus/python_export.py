@@ -18,8 +18,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from cosim.errors import FMUExportError
 from cosim.registry import UnitKind
+from fmus.errors import FMUExportError
 from fmus.model_description_repair import repair_model_description, rewrite_archive
 from fmus.python_runtime import RUNTIMES, install_runtime
 from fmus.registry import (

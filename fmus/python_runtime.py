@@ -37,7 +37,7 @@ from pathlib import Path
 
 import fmpy
 
-from cosim.errors import FMUExportError
+from fmus.errors import FMUExportError
 
 RUNTIMES = ("tendon-cosim", "pythonfmu")
 ENTRY_MODULE = "fmus.python_fmu_entry"

@@ -37,11 +37,12 @@ from typing import Any
 
 import numpy as np
 
-from cosim.errors import CosimError, FMUExportError
+from cosim.errors import CosimError
 from cosim.parameters import ParameterSet, load_parameters
 from cosim.registry import UnitKind, UnitRegistry
 from cosim.toml_file import read_toml
 from cosim.unit import Unit
+from fmus.errors import FMUExportError
 
 UNIT_FOLDER = "tendon_cosim_unit"
 """Name of the unit folder inside ``resources/`` (not a Python package name of the project, since

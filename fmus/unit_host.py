@@ -11,9 +11,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from cosim.errors import FMUExportError
 from cosim.unit import Unit
 from cosim.variables import Variable
+from fmus.errors import FMUExportError
 from fmus.registry import UNIT_FOLDER, build_unit
 
 RUNTIME_NOTE = ("Python FMU: needs, at run time, a Python 3.11 with tendon-cosim and its "

@@ -6,6 +6,7 @@ from models.parameter_files import PAPER_BIPED, PARAMS_DIR
 # (casadi) and the pictures (matplotlib) load only if needed, and importing the leg's geometry
 # (models.leg, models.motor_parameters) loads no plant code
 _LAZY = {
+    "RenderError": "models.errors",
     "BipedPlant": "models.biped",
     "BipedParameters": "models.biped_params",
     "load_biped_parameters": "models.biped_params",

@@ -28,9 +28,9 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Circle, Rectangle  # noqa: E402
 
-from cosim.errors import RenderError  # noqa: E402
 from cosim.parameters import ParameterSet, load_parameters  # noqa: E402
 from models import PAPER_BIPED  # noqa: E402
+from models.errors import RenderError  # noqa: E402
 from models.leg import LegGeometry, knee_and_foot, segment_directions  # noqa: E402
 
 LEGS: tuple[str, ...] = ("l", "r")

@@ -33,9 +33,9 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from cosim.errors import ConfigError
 from cosim.toml_file import read_toml
 from experiments.config import ExperimentConfig, load_config, stable_hash
+from experiments.errors import ConfigError
 
 KINDS = ("naive", "natural")
 LEGS = ("l", "r")

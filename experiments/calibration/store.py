@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from cosim.errors import StoreError
+from experiments.errors import StoreError
 
 DB_NAME = "calibration.sqlite"
 

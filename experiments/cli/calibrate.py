@@ -33,8 +33,8 @@ EXIT_BAD_CALIBRATION = 2
 def calibrate(calibration: Path, workers: int, dask_address: str | None, out: Path | None,
               no_progress: bool) -> None:
     """Calibrate the plant parameters named in CALIBRATION against its babbling targets."""
-    from cosim.errors import ConfigError
     from experiments.calibration.config import load_calibration
+    from experiments.errors import ConfigError
 
     try:
         cal = load_calibration(calibration)

@@ -28,19 +28,18 @@ from typing import IO
 
 import click
 
+from controllers.errors import TrajectoryInfeasibleError
 from cosim.errors import (
     CosimError,
     FMUError,
-    FMUExportError,
     InputError,
     MasterError,
     ParameterFileError,
-    RenderError,
-    ReportError,
-    StoreError,
     SystemDefinitionError,
-    TrajectoryInfeasibleError,
 )
+from experiments.errors import ReportError, StoreError
+from fmus.errors import FMUExportError
+from models.errors import RenderError
 
 
 class ExitCode(IntEnum):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from cosim.errors import MetricInputError
+from experiments.errors import MetricInputError
 
 
 def finite_series(name: str, values: object, *, min_length: int = 1) -> np.ndarray:

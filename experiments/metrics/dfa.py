@@ -14,7 +14,7 @@ from typing import Literal
 
 import numpy as np
 
-from cosim.errors import MetricInputError
+from experiments.errors import MetricInputError
 from experiments.metrics._checks import finite_points, finite_series
 
 MIN_WINDOW = 4

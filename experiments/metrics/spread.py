@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from matplotlib.path import Path
 
-from cosim.errors import MetricInputError
+from experiments.errors import MetricInputError
 from experiments.metrics._checks import finite_points
 
 PIXEL_SIZE_M = 1e-3

@@ -16,7 +16,7 @@ from typing import Literal
 
 import numpy as np
 
-from cosim.errors import MetricInputError
+from experiments.errors import MetricInputError
 from experiments.metrics._checks import finite_series
 
 

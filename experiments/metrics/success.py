@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cosim.errors import MetricInputError
+from experiments.errors import MetricInputError
 from experiments.metrics._checks import finite_series
 
 SUCCESS_DISTANCE_M = 0.40

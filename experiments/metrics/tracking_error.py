@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from cosim.errors import MetricInputError
+from experiments.errors import MetricInputError
 from experiments.metrics._checks import finite_points
 from experiments.metrics.spread import check_closed_path
 

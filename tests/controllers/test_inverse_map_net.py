@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
+from controllers.errors import TrainingDataError
 from controllers.inverse_map_net import InverseMap
-from cosim.errors import TrainingDataError
 from tests.controllers.teachers import kinematics_series, teacher_map
 
 

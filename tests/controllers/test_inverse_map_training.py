@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import torch
 
+from controllers.errors import TrainingDataError
 from controllers.inverse_map_training import (
     TrainingOptions,
     _Adam,
@@ -13,7 +14,6 @@ from controllers.inverse_map_training import (
     train_inverse_map,
 )
 from controllers.nguyen_widrow import nguyen_widrow, nguyen_widrow_scale
-from cosim.errors import TrainingDataError
 from tests.controllers.teachers import kinematics_series, teacher_map
 
 N = 8000

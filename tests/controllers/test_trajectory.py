@@ -6,9 +6,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from controllers.errors import TrajectoryInfeasibleError
 from controllers.trajectory import Trajectory, TrajectorySpec, design_trajectory
 from controllers.trajectory_figure import plot_trajectory
-from cosim.errors import TrajectoryInfeasibleError
 from cosim.parameters import load_parameters
 
 PAPER_BIPED = Path(__file__).parents[2] / "models" / "params" / "paper_biped.toml"

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from cosim.errors import ConfigError
 from cosim.toml_file import read_toml
+from experiments.errors import ConfigError
 
 
 def test_missing_file_uses_the_callers_wording(tmp_path):

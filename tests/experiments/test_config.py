@@ -6,8 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from cosim.errors import ConfigError, UnitError
+from cosim.errors import UnitError
 from experiments.config import load_config, parse_overrides
+from experiments.errors import ConfigError
 
 CONFIGS = Path(__file__).parents[2] / "experiments" / "configs"
 

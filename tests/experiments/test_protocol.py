@@ -100,7 +100,7 @@ def test_phases_are_reported_in_protocol_order(result):
 def test_trial_refuses_a_parameter_file_changed_after_the_batch_started():
     import dataclasses
 
-    from cosim.errors import ConfigError
+    from experiments.errors import ConfigError
 
     spec = expand(tiny_config(seeds=[0], **{"babbling.types": ["naive"]}))[0]
     assert len(spec.parameter_sha256) == 64

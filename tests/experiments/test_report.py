@@ -7,7 +7,7 @@ import re
 import pytest
 from PIL import Image
 
-from cosim.errors import ReportError
+from experiments.errors import ReportError
 from experiments.report import write_report
 from experiments.store import ResultStore
 

@@ -16,7 +16,7 @@ from pathlib import Path
 import psutil
 import pytest
 
-from cosim.errors import TrajectoryInfeasibleError
+from controllers.errors import TrajectoryInfeasibleError
 from experiments.grid import expand
 from experiments.runner import WorkerExitWarning, longest_first, run_batch
 from experiments.store import ResultStore
@@ -114,7 +114,7 @@ def test_rerun_skips_finished_trials(parallel):
 
 
 def test_rerun_of_a_changed_config_in_the_same_directory_is_refused(parallel):
-    from cosim.errors import StoreError
+    from experiments.errors import StoreError
 
     _, summary, _ = parallel
     with pytest.raises(StoreError, match="different config"):

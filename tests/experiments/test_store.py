@@ -7,7 +7,7 @@ import sqlite3
 import numpy as np
 import pytest
 
-from cosim.errors import StoreError
+from experiments.errors import StoreError
 from experiments.store import ResultStore
 
 

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from cosim.errors import ReportError
+from experiments.errors import ReportError
 from experiments.metrics.statistics import Interval, wilson_interval
 from experiments.store import ResultStore
 from experiments.summary import (

@@ -238,7 +238,7 @@ def test_libcosim_runs_the_tracking_archive_like_the_native_run(tracking_ssp,
 
 
 def test_tracking_system_needs_its_tracker_unit():
-    from cosim.errors import FMUExportError
+    from fmus.errors import FMUExportError
 
     with pytest.raises(FMUExportError, match="needs its tracker unit"):
         native_biped_system("tracking")

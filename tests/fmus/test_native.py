@@ -13,8 +13,8 @@ from click.testing import CliRunner
 
 from controllers.inverse_map_net import INPUTS, InverseMap
 from controllers.inverse_map_unit import InverseMapUnit
-from cosim.errors import FMUExportError
 from cosim.fmi import load_fmu, validate_fmu
+from fmus.errors import FMUExportError
 from fmus.native import export_native
 from models.tendon_motor import CHANNELS, TendonMotorUnit
 

@@ -11,9 +11,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cosim.errors import FMUExportError, StepError, UnitError
+from cosim.errors import StepError, UnitError
 from cosim.fmi import load_fmu, validate_fmu
 from cosim.unit import Unit
+from fmus.errors import FMUExportError
 from fmus.python_export import export_python_fmu
 from fmus.registry import UNITS
 

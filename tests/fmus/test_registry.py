@@ -10,10 +10,11 @@ import textwrap
 import numpy as np
 import pytest
 
-from cosim.errors import CosimError, FMUExportError, SystemFileError, UnitKindError
+from cosim.errors import CosimError, SystemFileError, UnitKindError
 from cosim.fmi import load_fmu
 from cosim.system_file import load_system_file
 from cosim.unit import Unit
+from fmus.errors import FMUExportError
 from fmus.registry import SPEC_FILE, UNITS, build_unit, write_unit_folder
 from models.parameter_files import PAPER_BIPED
 from tests.unit_contract import check_unit_contract

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from cosim.errors import RenderError
 from cosim.parameters import load_parameters
 from cosim.recorder import write_csv as write_recorder_csv
 from models import PAPER_BIPED
+from models.errors import RenderError
 from models.render import (
     BipedDrawing,
     BipedGeometry,

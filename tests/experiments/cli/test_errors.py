@@ -10,9 +10,10 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from cosim.errors import ConfigError, StepError, StoreError
+from cosim.errors import StepError
 from experiments.cli import cli
 from experiments.cli.errors import ExitCode, as_cli_error
+from experiments.errors import ConfigError, StoreError
 
 ROOT = Path(__file__).resolve().parents[3]
 TINY = ROOT / "tests" / "experiments" / "tiny.toml"

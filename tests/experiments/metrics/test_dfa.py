@@ -10,7 +10,7 @@ import types
 import numpy as np
 import pytest
 
-from cosim.errors import MetricInputError
+from experiments.errors import MetricInputError
 from experiments.metrics.dfa import dfa, dfa_alpha, foot_hip_distance, log_spaced_window_sizes
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cosim.errors import MetricInputError
+from experiments.errors import MetricInputError
 from experiments.metrics.joint_limits import beyond_limits, stop_share
 
 LIMITS = {"hip": (-1.0, 1.2), "knee": (-0.05, 2.2)}

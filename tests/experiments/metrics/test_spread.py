@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cosim.errors import MetricInputError
+from experiments.errors import MetricInputError
 from experiments.metrics.spread import inside_pixels, spread, spread_per_leg, visited_pixels
 
 MM = 1e-3

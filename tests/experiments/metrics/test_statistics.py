@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from cosim.errors import MetricInputError
+from experiments.errors import MetricInputError
 from experiments.metrics.statistics import compare_samples, mean_interval, wilson_interval
 
 

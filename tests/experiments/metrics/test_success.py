@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from cosim.errors import MetricInputError
+from experiments.errors import MetricInputError
 from experiments.metrics.success import walking_outcome
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cosim.errors import MetricInputError
+from experiments.errors import MetricInputError
 from experiments.metrics.tracking_error import (
     foot_rms_error,
     joint_angle_rms_error,
