@@ -30,6 +30,7 @@ def adam_result(teacher_data):
     return train_inverse_map(*teacher_data, seed=0)
 
 
+@pytest.mark.slow
 def test_adam_recovers_a_teacher_network_to_a_low_test_error(teacher_data, adam_result) -> None:
     _, y = teacher_data
     assert adam_result.test_mse < 0.01 * y.var(axis=0).mean()

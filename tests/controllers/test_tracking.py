@@ -116,6 +116,7 @@ def plant_babbling():
     return kin, pwm, results
 
 
+@pytest.mark.slow
 def test_real_plant_babbling_replayed_gives_back_its_pwm_within_the_test_error(plant_babbling):
     kin, pwm, results = plant_babbling
     result = results["l"]

@@ -232,6 +232,7 @@ def test_infeasible_request_names_the_constraint_before_solving(params, request_
     assert constraint.removeprefix("spec.") in str(caught.value)
 
 
+@pytest.mark.slow
 def test_too_slow_motors_name_the_tendon_speeds_after_the_solve(params):
     """Passes the check before the solve (mean speed over the stance), fails the solve."""
     with pytest.raises(TrajectoryInfeasibleError, match=r"tendon speed \(M3\) by .* m/s") as caught:
@@ -240,6 +241,7 @@ def test_too_slow_motors_name_the_tendon_speeds_after_the_solve(params):
     assert all(name.startswith("tendon speed") for name in caught.value.constraints)
 
 
+@pytest.mark.slow
 def test_too_few_harmonics_name_the_path_groups_they_cannot_draw(params):
     with pytest.raises(TrajectoryInfeasibleError, match="foot path itself") as caught:
         design_trajectory(params, TrajectorySpec(harmonics=3))

@@ -76,6 +76,7 @@ def rewritten(archive: Path, target: Path, edit=None, drop: str | None = None) -
     return target
 
 
+@pytest.mark.slow
 def test_written_archive_reads_back_equal(fmus, archive):
     original = make_system(fmus).build(0.01)
     back = read_ssp(archive)

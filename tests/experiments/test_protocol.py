@@ -37,6 +37,7 @@ def test_training_pairs_drop_the_initial_sample_and_keep_column_order():
     assert x[0].tolist() == [1, 11, 21, 31, 41, 51] and y[0].tolist() == [101, 201, 301]
 
 
+@pytest.mark.slow
 def test_babbling_is_recorded_at_every_control_step(result):
     spec, res, _ = result
     t = res.series["babbling.time"]

@@ -11,6 +11,8 @@ from experiments.errors import ReportError
 from experiments.report import write_report
 from experiments.store import ResultStore
 
+pytestmark = pytest.mark.slow  # every test here runs a batch of trials
+
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 

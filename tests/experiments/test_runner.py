@@ -25,6 +25,8 @@ from experiments.summary import summarise_run
 from .conftest import TINY, tiny_config
 from .failing_trials import abort_at_exit, fail_seed_2, segfault
 
+pytestmark = pytest.mark.slow  # every test here runs a batch of trials
+
 
 def metrics_by_id(run_dir: Path) -> dict[str, dict]:
     with ResultStore(run_dir) as st:

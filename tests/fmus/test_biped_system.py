@@ -28,6 +28,8 @@ from fmus.biped_system import (
 )
 from fmus.native import export_native
 
+pytestmark = pytest.mark.slow  # every test here exports Python FMUs and runs the biped with them
+
 SEED, HIP = 3, 0.40
 STOP = 0.25  # s: 50 steps of 5 ms, enough for the legs to swing and tendons to load
 STEPS = int(round(STOP / STEP))

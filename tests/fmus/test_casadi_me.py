@@ -21,6 +21,7 @@ def tendon_motor_me(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return export_me_fmu(tendon_motor_model(), tmp_path_factory.mktemp("me") / "tm.fmu")
 
 
+@pytest.mark.slow
 def test_get_event_indicators_with_zero_indicators_returns_ok(tendon_motor_me, tmp_path):
     md = read_model_description(str(tendon_motor_me))
     assert md.numberOfEventIndicators == 0

@@ -10,6 +10,8 @@ from cosim.fmi import validate_fmu
 from fmus.model_description_repair import base_unit
 from fmus.python_export import export_python_fmu
 
+pytestmark = pytest.mark.slow  # every test here runs the FMU generators
+
 
 @pytest.mark.parametrize(("unit", "exponents"), [
     ("N*s/m", {"kg": 1, "s": -1}), ("rad/s^2", {"rad": 1, "s": -2}),

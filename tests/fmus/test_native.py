@@ -58,6 +58,7 @@ def run_motors(unit, steps: int, seed: int = 0, rate: bool = True, first=None) -
     return np.array(out)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("fmi", FMI)
 @pytest.mark.parametrize("unit", UNITS)
 def test_native_fmu_has_no_validation_findings(native_fmus, unit, fmi):
@@ -247,6 +248,7 @@ def test_cli_exports_a_native_fmu(tmp_path, map_files):
     assert validate_fmu(out) == []
 
 
+@pytest.mark.slow
 def test_cli_exports_and_validates_a_native_me_fmu(tmp_path):
     from experiments.cli import cli
 

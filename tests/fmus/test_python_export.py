@@ -69,6 +69,7 @@ def test_exported_fmu_has_no_fmpy_validation_findings(python_fmus, kind, fmi):
     assert fmpy_validate(str(python_fmus[kind, fmi])) == []
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("kind", "fmi"), CASES, ids=IDS)
 def test_exported_fmu_has_no_tendon_cosim_validation_findings(python_fmus, kind, fmi):
     assert [str(f) for f in validate_fmu(python_fmus[kind, fmi])] == []
@@ -115,6 +116,7 @@ def test_fmu_description_says_it_needs_python_with_tendon_cosim(python_fmus):
 
 # -- round trip -------------------------------------------------------------------------------
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("kind", "fmi"), CASES, ids=IDS)
 def test_fmu_reproduces_the_native_unit_bit_identically(python_fmus, map_files, kind, fmi):
     steps = STEPS.get(kind, DEFAULT_STEPS)
@@ -194,6 +196,7 @@ def test_instances_of_one_fmu_do_not_share_state(python_fmus, map_files, fmi):
     assert not np.array_equal(np.array(rows[id(fmus[0])]), np.array(rows[id(fmus[1])]))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("fmi", (2, 3))
 def test_different_python_fmus_in_one_process_do_not_share_state(python_fmus, map_files,
                                                                 tmp_path, fmi):
@@ -270,6 +273,7 @@ _FMPY_FAILURE = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("fmi", (2, 3))
 def test_exception_inside_a_step_makes_fmpy_raise_without_hanging(python_fmus, fmi):
     """In a fresh interpreter, so that a hang would show as the timeout; the step fails with

@@ -60,6 +60,7 @@ def c_host(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 # -- a C host -----------------------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_a_c_host_without_libpython_runs_an_exported_python_fmu(python_fmus, c_host, tmp_path):
     from controllers.babbling import BabblingUnit
 
@@ -159,6 +160,7 @@ _MANY = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("fmi", (2, 3))
 def test_many_instances_live_and_die_in_one_process_that_then_exits_0(python_fmus, fmi):
     done = subprocess.run([sys.executable, "-c", _MANY, str(python_fmus["babbling-naive", fmi]),
@@ -261,6 +263,7 @@ def test_an_fmu_refuses_an_instantiation_with_another_guid(python_fmus):
         instantiate_recording(slave, 2)
 
 
+@pytest.mark.slow
 def test_install_runtime_replaces_the_linux_binary_and_the_generators_sources(tmp_path):
     fmu = export_python_fmu("babbling-naive", 3, tmp_path / "b.fmu", runtime="pythonfmu")
     with zipfile.ZipFile(fmu) as z:

@@ -14,6 +14,7 @@ def motors(tmp_path_factory):
     return {fmi: export_native("tendon-motor", fmi, folder / f"motors_{fmi}.fmu") for fmi in (2, 3)}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("tool", TOOLS)
 def test_every_tool_takes_the_native_cs_fmu(motors, tool):
     assert probe(tool, motors[2]).startswith("ok"), probe(tool, motors[2])

@@ -114,6 +114,7 @@ def test_unpowered_motor_is_back_driven_with_predicted_inertia_and_damping():
     assert damping == pytest.approx(predicted, rel=0.03)
 
 
+@pytest.mark.slow
 def test_tensions_never_negative_and_follow_the_tendon_law_over_random_babbling():
     plant = started(hip_height=0.39, start_q_knee_l=0.5, start_q_knee_r=0.5)
     rng = np.random.default_rng(42)
@@ -173,6 +174,7 @@ def _energy(p, q: np.ndarray, qd: np.ndarray) -> float:
     return e
 
 
+@pytest.mark.slow
 def test_energy_drift_below_half_a_percent_without_friction_damping_and_input():
     lossless = RAW.with_values({
         "tendon.damping": 0.0, "joint_limits.dissipation": 0.0, "gantry.support_dissipation": 0.0,
@@ -197,6 +199,7 @@ def test_energy_drift_below_half_a_percent_without_friction_damping_and_input():
     assert drift < 0.005
 
 
+@pytest.mark.slow
 def test_joint_limits_hold_under_full_pwm():
     for pwm_row, joint, limit in (((255, 0, 0), 0, P.hip_max), ((0, 255, 0), 1, P.knee_max),
                                   ((0, 0, 255), 1, P.knee_min), ((255, 0, 255), 0, P.hip_max)):
@@ -252,6 +255,7 @@ def _sweep(**unit_parameters) -> tuple[float, float, float]:
     return sweep, float(np.diff(out["hip_x"])[stance].sum()), float(out["hip_x"][-1])
 
 
+@pytest.mark.slow
 def test_leg_cycling_in_ground_contact_moves_the_carriage_opposite_to_the_stance_sweep():
     sweep, stance_travel, travel = _sweep()
     assert sweep < -0.01  # the foot sweeps backward while on the ground

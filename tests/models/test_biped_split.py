@@ -13,6 +13,7 @@ coupling error, not a modelling mismatch).
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from controllers.babbling import BabblingUnit
 from cosim.master import Master
@@ -63,6 +64,7 @@ def _run(system: System, h: float) -> np.ndarray:
     return np.column_stack([rec.time] + [rec[a] for a in ANGLES])
 
 
+@pytest.mark.slow
 def test_split_mode_at_1_ms_reproduces_the_monolithic_plant():
     mono = _monolithic()
     split_1ms, split_05ms = _split(0.001), _split(0.0005)

@@ -207,6 +207,7 @@ def test_reader_refuses_out_of_range_values_naming_the_key(params, key, value):
         LegGeometry.from_parameter_set(params.with_values({key: value}))
 
 
+@pytest.mark.slow
 def test_importing_the_leg_module_loads_no_plant_code():
     import subprocess
     import sys

@@ -85,6 +85,7 @@ def recorded_columns(t):
     }
 
 
+@pytest.mark.slow
 def test_gif_has_one_frame_per_fps_interval(tmp_path):
     t = np.arange(0, 1.0 + 1e-9, 0.005)
     write_csv(tmp_path / "run.csv", t, recorded_columns(t))

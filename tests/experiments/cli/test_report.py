@@ -4,12 +4,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
 from click.testing import CliRunner
 
 from experiments.cli import cli
 from experiments.runner import run_batch
 from tests.experiments.conftest import tiny_config
 from tests.experiments.failing_trials import always_raise
+
+pytestmark = pytest.mark.slow  # every test here runs a batch of trials
 
 
 def test_report_prints_the_path_of_the_html_it_wrote(tiny_sweep_run, tmp_path):
