@@ -13,6 +13,8 @@ from pathlib import Path
 
 import pytest
 
+from cosim.system import strongly_connected
+
 ROOT = Path(__file__).resolve().parents[1]
 LAYERS = ("cosim", "models", "controllers", "fmus", "experiments")
 RANK = {package: rank for rank, package in enumerate(LAYERS)}
@@ -55,44 +57,8 @@ def import_graph(root: Path = ROOT) -> dict[str, set[str]]:
 
 
 def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
-    """Strongly connected sets of two or more modules (Tarjan, iterative)."""
-    index: dict[str, int] = {}
-    low: dict[str, int] = {}
-    stack: list[str] = []
-    on_stack: set[str] = set()
-    out: list[list[str]] = []
-    for root in sorted(graph):
-        if root in index:
-            continue
-        index[root] = low[root] = len(index)
-        stack.append(root)
-        on_stack.add(root)
-        work = [(root, iter(sorted(graph[root])))]
-        while work:
-            node, children = work[-1]
-            child = next(children, None)
-            if child is None:
-                work.pop()
-                if work:
-                    low[work[-1][0]] = min(low[work[-1][0]], low[node])
-                if low[node] == index[node]:
-                    component = []
-                    while True:
-                        member = stack.pop()
-                        on_stack.discard(member)
-                        component.append(member)
-                        if member == node:
-                            break
-                    if len(component) > 1:
-                        out.append(sorted(component))
-            elif child not in index:
-                index[child] = low[child] = len(index)
-                stack.append(child)
-                on_stack.add(child)
-                work.append((child, iter(sorted(graph[child]))))
-            elif child in on_stack:
-                low[node] = min(low[node], index[child])
-    return out
+    """Import cycles: the engine's strongly connected components (two or more modules), sorted."""
+    return sorted(sorted(c) for c in strongly_connected({k: sorted(v) for k, v in graph.items()}))
 
 
 def upward(graph: dict[str, set[str]]) -> list[str]:
