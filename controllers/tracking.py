@@ -14,29 +14,39 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from controllers.inverse_map_net import InverseMap
 from cosim.errors import InputError
 from cosim.unit import PythonUnit
 
 LEGS: tuple[str, ...] = ("l", "r")
+
+
+@runtime_checkable
+class JointMap(Protocol):
+    """What the tracker plays the kinematics through: a learned ``InverseMap`` or any other map
+    (e.g. a model-based one) with ``evaluate(x6) -> pwm3``."""
+
+    def evaluate(self, x: np.ndarray) -> np.ndarray:
+        """PWM (3,) for one kinematics sample (q_hip, q_knee, dq_hip, dq_knee, ddq_hip,
+        ddq_knee)."""
+        ...
 _KINEMATICS = (("q_des_hip", "rad"), ("q_des_knee", "rad"), ("dq_des_hip", "rad/s"),
                ("dq_des_knee", "rad/s"), ("ddq_des_hip", "rad/s2"), ("ddq_des_knee", "rad/s2"))
 
 
 class TrackingUnit(PythonUnit):
     """PWM source ``pwm_<leg>1..3`` from a periodic ``trajectory`` (any object with ``t`` (n,),
-    ``q``, ``dq``, ``ddq`` (n, 2) and ``period_s``) and ``maps`` {leg: InverseMap}; also outputs
+    ``q``, ``dq``, ``ddq`` (n, 2) and ``period_s``) and ``maps`` {leg: JointMap}; also outputs
     the desired kinematics ``q_des_hip_<leg>`` ... ``ddq_des_knee_<leg>`` for recording."""
 
     def __init__(
         self,
         name: str,
         trajectory: Any,
-        maps: Mapping[str, InverseMap],
+        maps: Mapping[str, JointMap],
         phase_offset: float = 0.5,
         lead_s: float = 0.0,
     ) -> None:
@@ -108,11 +118,11 @@ def _check_trajectory(name: str, trajectory: Any) -> tuple[float, np.ndarray, np
     return period, t, x
 
 
-def _check_maps(name: str, maps: Mapping[str, InverseMap]) -> dict[str, InverseMap]:
+def _check_maps(name: str, maps: Mapping[str, JointMap]) -> dict[str, JointMap]:
     if not maps or any(leg not in LEGS for leg in maps):
         raise InputError(f"maps must be keyed by legs from {LEGS}, got {list(maps)}", unit=name)
     for leg, m in maps.items():
-        if not isinstance(m, InverseMap):
-            raise InputError(f"map of leg '{leg}' is a {type(m).__name__}, not an InverseMap",
-                             unit=name)
+        if not isinstance(m, JointMap):
+            raise InputError(f"map of leg '{leg}' is a {type(m).__name__}, which has no "
+                             "evaluate(x) -> pwm", unit=name)
     return {leg: maps[leg] for leg in LEGS if leg in maps}

@@ -119,6 +119,9 @@ def run_trial(
         )
     report("metrics")
     metrics = clock.time("metrics", trial_metrics, cfg, babble, training, trajectory, tracks)
+    report("perfect map")
+    metrics = clock.time("perfect_map", with_perfect_map_bound, metrics, cfg, params, trajectory,
+                         report)
     series = clock.time("series", collect_series, babble, trajectory, tracks)
     clock.durations["total"] = sum(clock.durations.values())
     clock.durations["cpu_total"] = time.process_time() - cpu0
@@ -250,6 +253,76 @@ def _simulate(
     return {"time": np.asarray(rec.time), **{n: np.asarray(rec[n], dtype=float) for n in names}}
 
 
+# -- the perfect-map bound ----------------------------------------------------------------------
+PERFECT_MAP = "perfect_map"
+"""Prefix of the bound's metrics: ``perfect_map.c<k>.<metric>`` beside the learned ``c<k>.*``."""
+_BOUNDS: dict[str, dict[str, Any]] = {}
+
+
+def with_perfect_map_bound(metrics: dict[str, Any], cfg: ExperimentConfig,
+                           params: ParameterSet, trajectory: Any,
+                           report: Progress) -> dict[str, Any]:
+    """The trial's metrics with the bound's added; its notes join the trial's, prefixed."""
+    bound = perfect_map_bound(cfg, params, trajectory, report)
+    notes = [*metrics.get("notes", []), *bound.pop(f"{PERFECT_MAP}.notes")]
+    return {**metrics, **bound, "notes": notes}
+
+
+def perfect_map_bound(cfg: ExperimentConfig, params: ParameterSet, trajectory: Any,
+                      report: Progress) -> dict[str, Any]:
+    """The conditions tracked through the plant's own inverse map (``models.perfect_map``) with
+    the learned maps' metrics, as ``perfect_map.c<k>.*`` (notes under ``perfect_map.notes``).
+
+    It has no randomness and depends on the plant, the path and the conditions only, not on
+    the seed, so it is run once per process and config and the same numbers are stored with
+    every trial (each trial row then carries its bound; the reference check compares it
+    between the backends like any other metric)."""
+    key = _bound_key(cfg, params)
+    if key not in _BOUNDS:
+        _BOUNDS[key] = _track_perfect_map(cfg, params, trajectory, report)
+    bound = _BOUNDS[key]
+    return {**bound, f"{PERFECT_MAP}.notes": list(bound[f"{PERFECT_MAP}.notes"])}
+
+
+def _track_perfect_map(cfg: ExperimentConfig, params: ParameterSet, trajectory: Any,
+                       report: Progress) -> dict[str, Any]:
+    from controllers.tracking import TrackingUnit
+    from cosim.system import System
+    from models.perfect_map import PlantInverseMap
+
+    plant = make_plant(cfg, params)
+    plant.enter_initialization_mode(0.0)
+    plant.exit_initialization_mode()
+    physical = plant.physical_parameters
+    tracks = {}
+    for cond in cfg.conditions:
+        system = System(f"perfect_map_c{cond.id}")
+        maps = {leg: PlantInverseMap(physical, leg) for leg in LEGS}
+        system.add_unit(TrackingUnit("tracker", trajectory, maps,
+                                     phase_offset=cfg.tracking.phase_offset))
+        system.add_unit(make_plant(cfg, params))
+        for name in PWM:
+            system.connect(f"tracker.{name}", f"plant.{name}")
+        system.set_parameter("plant.hip_height", cond.hip_height_m)
+        names = [f"plant.{v}" for v in TRACKING_VARS]
+        names += [f"tracker.{v}" for v in (*PWM, *DESIRED)]
+        tracks[cond.id] = _simulate(
+            system, cfg, cond.time_limit_s, names, stop_distance_m=cond.success_distance_m,
+            report=lambda text, c=cond.id: report(f"perfect map c{c} {text}"))
+    out = condition_metrics(cfg, trajectory, tracks)
+    bound = {f"{PERFECT_MAP}.{k}": v for k, v in out.items() if k != "notes"}
+    bound[f"{PERFECT_MAP}.notes"] = [f"{PERFECT_MAP}.{n}" for n in out["notes"]]
+    return bound
+
+
+def _bound_key(cfg: ExperimentConfig, params: ParameterSet) -> str:
+    """What the bound depends on: plant, path, conditions, steps, and the parameter file."""
+    digest = hashlib.sha256(cfg.parameter_path().read_bytes())
+    for part in (cfg.plant, cfg.conditions, cfg.trajectory, cfg.tracking, cfg.control_step_s):
+        digest.update(repr(part).encode())
+    return digest.hexdigest()
+
+
 # -- metrics ------------------------------------------------------------------------------------
 def trial_metrics(
     cfg: ExperimentConfig,
@@ -262,7 +335,6 @@ def trial_metrics(
     from experiments import metrics as m
 
     out: dict[str, Any] = {}
-    notes: list[str] = []
     path = trajectory.foot_polygon()
     for leg in LEGS:
         foot = _foot(babble, leg)
@@ -271,6 +343,21 @@ def trial_metrics(
         out[f"map_test_mse_{leg}"] = float(res.test_mse)
         out[f"map_val_loss_{leg}"] = float(np.min(res.val_loss))
         out[f"map_epochs_{leg}"] = int(res.epochs)
+    conditions = condition_metrics(cfg, trajectory, tracks)
+    notes = conditions.pop("notes")
+    out.update(conditions)
+    out["notes"] = notes
+    return out
+
+
+def condition_metrics(cfg: ExperimentConfig, trajectory: Any,
+                      tracks: dict[int, dict[str, np.ndarray]]) -> dict[str, Any]:
+    """Walking and tracking metrics ``c<k>.*`` of each condition's track, and their ``notes``."""
+    from experiments import metrics as m
+
+    out: dict[str, Any] = {}
+    notes: list[str] = []
+    path = trajectory.foot_polygon()
     for cid, track in tracks.items():
         cond = cfg.condition(cid)
         walk = m.walking_outcome(

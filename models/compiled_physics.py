@@ -87,6 +87,28 @@ def _leg(wh: float, wk: float, qk: float, fa: float, fb: float, d: tuple, trig: 
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def leg_inertia(d: np.ndarray) -> tuple:
+    """One leg's inertial parameters (g, l1, c1, c2, m1, m2, i1, i2) out of the packed ``d``."""
+    return d[D_G], d[D_L1], d[D_C1], d[D_C2], d[D_M1], d[D_M2], d[D_I1], d[D_I2]
+
+
+@njit(cache=True, error_model="numpy")
+def leg_joint_torques(q_hip: float, q_knee: float, dq_hip: float, dq_knee: float,
+                      ddq_hip: float, ddq_knee: float, d: np.ndarray) -> tuple:
+    """Applied (hip, knee) torques (N m) that give one leg the accelerations (ddq_hip, ddq_knee)
+    (rad/s^2) at (q, dq) with its hip held still: ``M(q) ddq - r(q, dq)``, M and the gravity
+    and velocity terms r from the same closed-form blocks (:func:`_leg`) the integrator solves
+    (inverse dynamics; ``d`` from :func:`pack_inertia`)."""
+    phi = q_hip - q_knee
+    trig = (math.sin(q_hip), math.cos(q_hip), math.sin(phi), math.cos(phi))
+    ia, ib, ic, _, _, _, _, ra, rb, _, _ = _leg(dq_hip, dq_knee, q_knee, 0.0, 0.0,
+                                                leg_inertia(d), trig)
+    det = ia * ic - ib * ib  # M = [[ia, ib], [ib, ic]]^-1
+    return ((ic * ddq_hip - ib * ddq_knee) / det - ra,
+            (-ib * ddq_hip + ia * ddq_knee) / det - rb)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _reduce(s_xx: float, s_xz: float, s_zz: float, r_x: float, r_z: float,
             leg: tuple) -> tuple:
     """Eliminate one leg from the carriage system s qdd_xz = r (Schur complement)."""
@@ -126,7 +148,7 @@ def accelerations_with(y: np.ndarray, ctx: np.ndarray, d: np.ndarray, out: np.nd
     fo = C_FORCES
     m12 = 2.0 * (d[D_M1] + d[D_M2])
     n = N_COORDINATES
-    inertia = (d[D_G], d[D_L1], d[D_C1], d[D_C2], d[D_M1], d[D_M2], d[D_I1], d[D_I2])
+    inertia = leg_inertia(d)
     left = _leg(y[n + 2], y[n + 3], y[3], ctx[fo + 2], ctx[fo + 3], inertia,
                 leg_trig_of(trig, 0))
     right = _leg(y[n + 4], y[n + 5], y[5], ctx[fo + 4], ctx[fo + 5], inertia,

@@ -175,5 +175,5 @@ def test_bad_trajectories_and_maps_are_refused(teacher_case) -> None:
         TrackingUnit("t", SimpleNamespace(**{**vars(good), "period_s": 0.1}), {"l": result.map})
     with pytest.raises(InputError, match="keyed by legs"):
         TrackingUnit("t", good, {"x": result.map})
-    with pytest.raises(InputError, match="not an InverseMap"):
+    with pytest.raises(InputError, match="has no evaluate"):
         TrackingUnit("t", good, {"l": "map.npz"})
