@@ -86,6 +86,24 @@ def babbling_figure(
     return fig
 
 
+BOUND_STYLE: dict[str, Any] = {"color": "0.45", "lw": 1.0, "ls": "--"}
+"""The perfect-map bound's foot paths: grey, dashed, under the learned map's."""
+
+
+def _bound_paths(ax: Any, s: Mapping[str, np.ndarray], cid: int, legs: Sequence[str],
+                 last_cycles_s: float) -> None:
+    """The perfect-map bound's foot paths of condition ``cid`` (its last ``last_cycles_s``),
+    if the trial's series hold them (``perfect_map.c<k>.foot_hx_l`` ...)."""
+    head = f"perfect_map.c{cid}."
+    if head + "time" not in s:
+        return
+    t = s[head + "time"]
+    keep = t >= t[-1] - last_cycles_s
+    for leg in legs:
+        ax.plot(s[f"{head}foot_hx_{leg}"][keep], s[f"{head}foot_hz_{leg}"][keep],
+                label=f"perfect map, {LEG_NAMES.get(leg, leg)} foot", zorder=1.5, **BOUND_STYLE)
+
+
 def foot_paths_figure(
     series_by_babbling: Mapping[str, Mapping[str, np.ndarray]],
     conditions: Mapping[int, str],
@@ -93,7 +111,8 @@ def foot_paths_figure(
     legs: Sequence[str] = ("l", "r"),
     last_cycles_s: float = 10.0,
 ) -> Figure:
-    """Paper Figure 6: desired vs obtained foot paths, a panel per condition and babbling type.
+    """Paper Figure 6: desired vs obtained foot paths, a panel per condition and babbling type,
+    with the perfect-map bound's paths (grey, dashed) where the series hold them.
 
     The obtained path is the last ``last_cycles_s`` of tracking (settled cycles). Each panel is
     a close-up framed on its own desired and obtained paths (equal scales in x and z), so that
@@ -126,6 +145,7 @@ def foot_paths_figure(
                     )
             else:
                 ax.text(0.5, 0.5, "no data", transform=ax.transAxes, ha="center")
+            _bound_paths(ax, s, cid, legs, last_cycles_s)
             ground = -float(hip_heights_m[cid]) if hip_heights_m and cid in hip_heights_m else None
             _frame_on_paths(ax, ground)
     legend: dict[str, Any] = {}

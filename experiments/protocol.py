@@ -120,9 +120,10 @@ def run_trial(
     report("metrics")
     metrics = clock.time("metrics", trial_metrics, cfg, babble, training, trajectory, tracks)
     report("perfect map")
-    metrics = clock.time("perfect_map", with_perfect_map_bound, metrics, cfg, params, trajectory,
-                         report)
+    metrics, bound_series = clock.time("perfect_map", with_perfect_map_bound, metrics, cfg,
+                                       params, trajectory, report)
     series = clock.time("series", collect_series, babble, trajectory, tracks)
+    series.update(bound_series)
     clock.durations["total"] = sum(clock.durations.values())
     clock.durations["cpu_total"] = time.process_time() - cpu0
     return TrialResult(spec.trial_id, metrics, series, clock.durations)
@@ -256,22 +257,26 @@ def _simulate(
 # -- the perfect-map bound ----------------------------------------------------------------------
 PERFECT_MAP = "perfect_map"
 """Prefix of the bound's metrics: ``perfect_map.c<k>.<metric>`` beside the learned ``c<k>.*``."""
-_BOUNDS: dict[str, dict[str, Any]] = {}
+BOUND_SERIES = ("time", *(f"plant.{v}" for v in FOOT_HIP))
+"""The bound's recorded columns kept as series ``perfect_map.c<k>.<var>`` (the foot paths)."""
+_BOUNDS: dict[str, tuple[dict[str, Any], dict[str, np.ndarray]]] = {}
 
 
 def with_perfect_map_bound(metrics: dict[str, Any], cfg: ExperimentConfig,
                            params: ParameterSet, trajectory: Any,
-                           report: Progress) -> dict[str, Any]:
-    """The trial's metrics with the bound's added; its notes join the trial's, prefixed."""
-    bound = perfect_map_bound(cfg, params, trajectory, report)
+                           report: Progress) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """The trial's metrics with the bound's added (its notes join the trial's, prefixed) and
+    the bound's series."""
+    bound, series = perfect_map_bound(cfg, params, trajectory, report)
     notes = [*metrics.get("notes", []), *bound.pop(f"{PERFECT_MAP}.notes")]
-    return {**metrics, **bound, "notes": notes}
+    return {**metrics, **bound, "notes": notes}, series
 
 
 def perfect_map_bound(cfg: ExperimentConfig, params: ParameterSet, trajectory: Any,
-                      report: Progress) -> dict[str, Any]:
-    """The conditions tracked through the plant's own inverse map (``models.perfect_map``) with
-    the learned maps' metrics, as ``perfect_map.c<k>.*`` (notes under ``perfect_map.notes``).
+                      report: Progress) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """The conditions tracked through the plant's own inverse map (``models.perfect_map``): the
+    learned maps' metrics as ``perfect_map.c<k>.*`` (notes under ``perfect_map.notes``) and the
+    foot paths as series ``perfect_map.c<k>.foot_hx_l`` ... (see :data:`BOUND_SERIES`).
 
     It has no randomness and depends on the plant, the path and the conditions only, not on
     the seed, so it is run once per process and config and the same numbers are stored with
@@ -280,12 +285,13 @@ def perfect_map_bound(cfg: ExperimentConfig, params: ParameterSet, trajectory: A
     key = _bound_key(cfg, params)
     if key not in _BOUNDS:
         _BOUNDS[key] = _track_perfect_map(cfg, params, trajectory, report)
-    bound = _BOUNDS[key]
-    return {**bound, f"{PERFECT_MAP}.notes": list(bound[f"{PERFECT_MAP}.notes"])}
+    bound, series = _BOUNDS[key]
+    notes = list(bound[f"{PERFECT_MAP}.notes"])
+    return {**bound, f"{PERFECT_MAP}.notes": notes}, {k: v.copy() for k, v in series.items()}
 
 
 def _track_perfect_map(cfg: ExperimentConfig, params: ParameterSet, trajectory: Any,
-                       report: Progress) -> dict[str, Any]:
+                       report: Progress) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     from controllers.tracking import TrackingUnit
     from cosim.system import System
     from models.perfect_map import PlantInverseMap
@@ -312,7 +318,10 @@ def _track_perfect_map(cfg: ExperimentConfig, params: ParameterSet, trajectory: 
     out = condition_metrics(cfg, trajectory, tracks)
     bound = {f"{PERFECT_MAP}.{k}": v for k, v in out.items() if k != "notes"}
     bound[f"{PERFECT_MAP}.notes"] = [f"{PERFECT_MAP}.{n}" for n in out["notes"]]
-    return bound
+    series = {f"{PERFECT_MAP}.c{cid}.{name.split('.', 1)[-1]}":
+              track[name] if name == "time" else track[name].astype(np.float32)
+              for cid, track in tracks.items() for name in BOUND_SERIES}
+    return bound, series
 
 
 def _bound_key(cfg: ExperimentConfig, params: ParameterSet) -> str:

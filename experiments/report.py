@@ -29,7 +29,14 @@ from experiments import figures, paper_reference
 from experiments.metrics.statistics import Interval, mean_interval
 from experiments.reference_check import ReferenceCheck
 from experiments.store import ResultStore, TrialRow
-from experiments.summary import GroupSummary, RunSummary, summarise_run
+from experiments.summary import (
+    BOUND,
+    GroupSummary,
+    RunSummary,
+    bound_cells,
+    point_bound,
+    summarise_run,
+)
 
 REPORT_DIR_NAME = "report"
 TABLES_NAME = "tables.md"
@@ -198,7 +205,8 @@ class _Sections:
         self.parts.append(f"<h2>All trials{html.escape(label)}</h2>")
         self.parts.append(_condition_table(groups, self.s.condition_names))
         table = markdown_table(CONDITION_HEAD, condition_rows(groups, self.s.condition_names))
-        self.markdown.append(f"## All trials{label}\n\n{table}\n\n{spread_line(groups)}")
+        bound = f"\n\n{BOUND_NOTE}" if point_bound(groups) else ""
+        self.markdown.append(f"## All trials{label}\n\n{table}\n\n{spread_line(groups)}{bound}")
         alphas = {g.babbling: {c: v.alphas for c, v in g.conditions.items()} for g in groups}
         rates = {g.babbling: {c: v.success_rate for c, v in g.conditions.items()} for g in groups}
         speeds = {g.babbling: {c: v.speeds_m_s for c, v in g.conditions.items()} for g in groups}
@@ -400,7 +408,8 @@ def _our_values(group: GroupSummary | None, rows: dict[str, TrialRow]) -> list[s
 
 
 def condition_rows(groups: list[GroupSummary], names: dict[int, str]) -> list[list[str]]:
-    """Cells (plain text) of the per-condition table, in ``CONDITION_HEAD`` order."""
+    """Cells (plain text) of the per-condition table, in ``CONDITION_HEAD`` order: each group's
+    conditions, then the perfect-map bound's (one track each)."""
     out = []
     for g in groups:
         for cid, c in g.conditions.items():
@@ -415,7 +424,21 @@ def condition_rows(groups: list[GroupSummary], names: dict[int, str]) -> list[li
                 _mean_str(c.foot_rmse_m, 1000.0),
                 _mean_str(c.path_deviation_m, 1000.0),
             ])
+    for cid, c in sorted(point_bound(groups).items()):
+        cells = bound_cells(c)
+        out.append([BOUND, f"{cid}: {names.get(cid, '')}", cells["success"], cells["stepped"],
+                    cells["speed"], cells["alpha"], cells["rmse"], cells["foot_rmse"],
+                    cells["path_deviation"]])
     return out
+
+
+BOUND_NOTE = (
+    "Perfect-map bound: the same path tracked, open loop from the same start, through the "
+    "plant's own inverse map (inverse dynamics, tendon tensions and the tendon-motor law, "
+    "models/perfect_map.py) instead of a learned one; one track per condition. Where it walks "
+    "and a learned map does not, the map limits walking; where it fails too, the plant and the "
+    "open-loop protocol do."
+)
 
 
 def spread_line(groups: list[GroupSummary]) -> str:
@@ -426,7 +449,8 @@ def spread_line(groups: list[GroupSummary]) -> str:
 
 def _condition_table(groups: list[GroupSummary], names: dict[int, str]) -> str:
     table = _html_table(CONDITION_HEAD, condition_rows(groups, names))
-    return f"{table}<p>{html.escape(spread_line(groups))}</p>"
+    note = f"<p class='note'>{html.escape(BOUND_NOTE)}</p>" if point_bound(groups) else ""
+    return f"{table}<p>{html.escape(spread_line(groups))}</p>{note}"
 
 
 def _reference_section(check: ReferenceCheck) -> str:

@@ -6,7 +6,9 @@ Reads the flat metric keys the protocol stores per trial (``spread_l``, ``c2.suc
 success rates with Wilson intervals, mean speeds / spreads / alphas with t intervals, and Welch
 tests of the DFA alpha change between conditions, as the paper compares them. Reference trials
 (the twin check's repeats on the other plant backend) are kept out of the groups: their verdict is
-the summary's ``reference``.
+the summary's ``reference``. The perfect-map bound (``perfect_map.c2.success`` ..., the same in
+every trial of a sweep point: the plant's own inverse map tracking the path) is each group's
+``bound``, shown beside the learned maps as the row :data:`BOUND`.
 
 The same numbers as text (``format_*``, :func:`condition_cells`, :func:`paper_comparison`: the
 cells of the report's tables and of ``tendon-cosim summary``) and as JSON-able data with stable,
@@ -38,6 +40,11 @@ from experiments.store import ResultStore, TrialRow
 
 LEGS = ("l", "r")
 _CONDITION_KEY = re.compile(r"^c(\d+)\.")
+BOUND_PREFIX = "perfect_map."
+"""Prefix of the perfect-map bound's metrics (``experiments.protocol.PERFECT_MAP``)."""
+BOUND = "perfect map"
+"""The label of the bound's row in the tables, beside the babbling types."""
+_BOUND_KEY = re.compile(r"^perfect_map\.c(\d+)\.")
 
 
 @dataclass(frozen=True)
@@ -78,6 +85,9 @@ class GroupSummary:
     spread: Interval | None
     conditions: dict[int, ConditionSummary]
     dfa_tests: dict[tuple[int, int], TestResult] = field(default_factory=dict)
+    bound: dict[int, ConditionSummary] = field(default_factory=dict)
+    """The perfect-map bound per condition (one track: no randomness), from the group's first
+    trial that has it; empty for runs without it."""
 
 
 @dataclass(frozen=True)
@@ -171,11 +181,26 @@ def _group(babbling: str, sweep: dict[str, Any], rows: list[TrialRow]) -> GroupS
         spread=_mean(all_spreads, bounds=(0.0, 1.0)),
         conditions=conditions,
         dfa_tests=_dfa_tests(conditions),
+        bound=_bound(rows),
     )
 
 
-def _condition(cid: int, rows: list[TrialRow]) -> ConditionSummary:
-    p = f"c{cid}."
+def _bound(rows: Sequence[TrialRow]) -> dict[int, ConditionSummary]:
+    """The perfect-map bound of a group: the conditions of its first trial that has it."""
+    for r in rows:
+        ids = sorted({int(m.group(1)) for k in r.metrics if (m := _BOUND_KEY.match(k))})
+        if ids:
+            return {cid: _condition(cid, [r], BOUND_PREFIX) for cid in ids}
+    return {}
+
+
+def point_bound(groups: Sequence[GroupSummary]) -> dict[int, ConditionSummary]:
+    """The bound of a sweep point (the same in each of its groups): the first group's found."""
+    return next((g.bound for g in groups if g.bound), {})
+
+
+def _condition(cid: int, rows: list[TrialRow], prefix: str = "") -> ConditionSummary:
+    p = f"{prefix}c{cid}."
     outcomes = [r.metrics.get(p + "success") for r in rows]
     judged = [bool(o) for o in outcomes if o is not None]
     speeds = _numbers(r.metrics.get(p + "speed_m_s") for r in rows if r.metrics.get(p + "success"))
@@ -318,6 +343,18 @@ def condition_cells(c: ConditionSummary) -> dict[str, str]:
     }
 
 
+def bound_cells(c: ConditionSummary) -> dict[str, str]:
+    """The perfect-map bound's cells of one condition (one track), keyed as CONDITION_COLUMNS:
+    success and stepping yes/no, the speed of that track."""
+    yes_no = {True: "yes", False: "no"}
+    return {
+        **condition_cells(c),
+        "success": yes_no[c.successes > 0] if c.trials else "n/a",
+        "stepped": yes_no[c.stepped > 0] if c.trials else "n/a",
+        "speed": format_mean(c.speeds_m_s, 100.0),
+    }
+
+
 def paper_comparison(group: GroupSummary | None, rows: dict[str, TrialRow]) -> list[str]:
     """This run's cells beside ``paper_reference.comparison_rows()``, in its order; the one-trial
     spread is the group's first trial's (lowest seed in grid order)."""
@@ -368,7 +405,8 @@ def summary_document(summary: RunSummary) -> dict[str, Any]:
     ``reference`` (null, or ``ok``, ``rtol``, ``atol``, ``pairs``: ``trial_id``,
     ``reference_id``, ``backend``, ``reference_backend``, ``status``, ``compared``,
     ``worst_key``, ``worst_difference``), ``groups`` (``babbling``, ``sweep``, ``trial_ids``,
-    ``seeds``, ``spread``, ``spread_by_leg``, ``conditions``, ``dfa_tests``), ``paper`` (the
+    ``seeds``, ``spread``, ``spread_by_leg``, ``conditions``, ``dfa_tests``, ``perfect_map``:
+    the bound's conditions, empty without it), ``paper`` (the
     paper's rows: ``quantity``, ``naive``, ``natural``, ``source``), ``failed`` (``trial_id``,
     ``error``: its last line). An interval is ``estimate``, ``low``, ``high``, ``confidence``,
     ``n``; a condition is ``id``, ``name``, ``trials``, ``successes``, ``stepped``,
@@ -422,31 +460,34 @@ def _group_document(g: GroupSummary, names: dict[int, str]) -> dict[str, Any]:
         "seeds": list(g.seeds),
         "spread": _interval_document(g.spread),
         "spread_by_leg": {leg: list(v) for leg, v in g.spread_by_leg.items()},
-        "conditions": [
-            {
-                "id": cid,
-                "name": names.get(cid, ""),
-                "trials": c.trials,
-                "successes": c.successes,
-                "stepped": c.stepped,
-                "success_rate": _interval_document(c.success_rate if c.trials else None),
-                "speed_m_s": _interval_document(c.speed),
-                "speeds_m_s": list(c.speeds_m_s),
-                "dfa_alpha": _interval_document(c.alpha),
-                "dfa_alphas": list(c.alphas),
-                "rmse_q_hip_rad": _plain_mean(c.rmse_q_hip_rad),
-                "rmse_q_knee_rad": _plain_mean(c.rmse_q_knee_rad),
-                "foot_rmse_m": _plain_mean(c.foot_rmse_m),
-                "path_deviation_m": _plain_mean(c.path_deviation_m),
-                "max_displacement_m": _plain_mean(c.max_displacements_m),
-            }
-            for cid, c in sorted(g.conditions.items())
-        ],
+        "conditions": [_condition_document(cid, c, names)
+                       for cid, c in sorted(g.conditions.items())],
         "dfa_tests": [
             {"from": a, "to": b, "test": t.test, "statistic": _finite(t.statistic),
              "p_value": _finite(t.p_value), "n_from": t.n_a, "n_to": t.n_b}
             for (a, b), t in sorted(g.dfa_tests.items())
         ],
+        "perfect_map": [_condition_document(cid, c, names) for cid, c in sorted(g.bound.items())],
+    }
+
+
+def _condition_document(cid: int, c: ConditionSummary, names: dict[int, str]) -> dict[str, Any]:
+    return {
+        "id": cid,
+        "name": names.get(cid, ""),
+        "trials": c.trials,
+        "successes": c.successes,
+        "stepped": c.stepped,
+        "success_rate": _interval_document(c.success_rate if c.trials else None),
+        "speed_m_s": _interval_document(c.speed),
+        "speeds_m_s": list(c.speeds_m_s),
+        "dfa_alpha": _interval_document(c.alpha),
+        "dfa_alphas": list(c.alphas),
+        "rmse_q_hip_rad": _plain_mean(c.rmse_q_hip_rad),
+        "rmse_q_knee_rad": _plain_mean(c.rmse_q_knee_rad),
+        "foot_rmse_m": _plain_mean(c.foot_rmse_m),
+        "path_deviation_m": _plain_mean(c.path_deviation_m),
+        "max_displacement_m": _plain_mean(c.max_displacements_m),
     }
 
 

@@ -3,11 +3,14 @@
 The numbers are those of the HTML report (:mod:`experiments.summary`): per babbling type, sweep
 point and condition the success rate (k/n, Wilson 95 %), successes by stepping, speed, DFA alpha
 (mean [95 % t interval]) and tracking errors; the spread; this run beside the paper's numbers;
-the DFA tests; the reference check and the failed trials.
+the DFA tests; the reference check and the failed trials. Beside the babbling types, the row
+``perfect map``: the bound of the plant's own inverse map tracking the same path (one track per
+sweep point and condition, no interval).
 
 - ``table`` (default): aligned text, speeds in cm/s and foot errors in mm, as in the report.
 - ``csv``: one row per babbling type x sweep point x condition, SI units, a column per swept key
-  (see :data:`CSV_COLUMNS`); an undefined number is an empty cell.
+  (see :data:`CSV_COLUMNS`); an undefined number is an empty cell; the bound's rows have
+  ``babbling`` = ``perfect map`` (one row per condition and sweep point).
 - ``json``: :func:`experiments.summary.summary_document`, keys documented there, SI units.
 """
 
@@ -55,12 +58,11 @@ def _csv(doc: dict[str, Any]) -> str:
     buffer = io.StringIO()
     writer = csv.DictWriter(buffer, fieldnames=columns, lineterminator="\n")
     writer.writeheader()
-    for g in doc["groups"]:
-        spread = g["spread"] or {}
-        for c in g["conditions"]:
+    for g, kind, conditions, spread in _csv_groups(doc):
+        for c in conditions:
             rate, speed, alpha = (c[k] or {} for k in ("success_rate", "speed_m_s", "dfa_alpha"))
             row = {
-                "babbling": g["babbling"], **{k: g["sweep"].get(k) for k in doc["sweep_keys"]},
+                "babbling": kind, **{k: g["sweep"].get(k) for k in doc["sweep_keys"]},
                 "condition_id": c["id"], "condition_name": c["name"], "trials": c["trials"],
                 "successes": c["successes"], "stepped": c["stepped"],
                 "success_rate": rate.get("estimate"), "success_low": rate.get("low"),
@@ -77,16 +79,33 @@ def _csv(doc: dict[str, Any]) -> str:
     return buffer.getvalue()
 
 
+def _csv_groups(doc: dict[str, Any]) -> list[tuple[dict[str, Any], str, list[Any], dict]]:
+    """(group, babbling label, conditions, spread) of each CSV block: every group, then the
+    bound of each sweep point once (the groups of a point share it)."""
+    from experiments.summary import BOUND
+
+    out = [(g, g["babbling"], g["conditions"], g["spread"] or {}) for g in doc["groups"]]
+    seen: list[dict[str, Any]] = []
+    for g in doc["groups"]:
+        if g["perfect_map"] and g["sweep"] not in seen:
+            seen.append(g["sweep"])
+            out.append((g, BOUND, g["perfect_map"], {}))
+    return out
+
+
 def _text(run: Any) -> str:
     from experiments import paper_reference
     from experiments.summary import (
+        BOUND,
         CONDITION_COLUMNS,
+        bound_cells,
         by_sweep_point,
         condition_cells,
         format_interval,
         format_paper_value,
         last_line,
         paper_comparison,
+        point_bound,
     )
 
     counts = ", ".join(f"{k} {v}" for k, v in run.counts.items())
@@ -103,6 +122,10 @@ def _text(run: Any) -> str:
                 cells = condition_cells(c)
                 body.append([g.babbling, f"{cid}: {run.condition_names.get(cid, '')}",
                              *(cells[key] for key, _ in CONDITION_COLUMNS)])
+        for cid, c in sorted(point_bound(groups).items()):
+            cells = bound_cells(c)
+            body.append([BOUND, f"{cid}: {run.condition_names.get(cid, '')}",
+                         *(cells[key] for key, _ in CONDITION_COLUMNS)])
         out.append(_table(["babbling", "condition", *(h for _, h in CONDITION_COLUMNS)], body))
         out.append("spread, mean [95 % CI] over legs and trials: "
                    + "; ".join(f"{g.babbling}: {format_interval(g.spread)}" for g in groups))
