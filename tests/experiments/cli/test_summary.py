@@ -78,7 +78,7 @@ def test_json_has_the_documented_keys_and_the_summary_numbers(tiny_sweep_run):
     assert len(doc["groups"]) == len(run.groups) == 4
     for g_doc, group in zip(doc["groups"], run.groups, strict=True):
         assert set(g_doc) == {"babbling", "sweep", "trial_ids", "seeds", "spread",
-                              "spread_by_leg", "conditions", "dfa_tests"}
+                              "spread_by_leg", "conditions", "dfa_tests", "perfect_map"}
         assert (g_doc["babbling"], g_doc["sweep"]) == (group.babbling, group.sweep)
         assert [c["id"] for c in g_doc["conditions"]] == [1, 2, 3]
         for c_doc in g_doc["conditions"]:
@@ -103,9 +103,11 @@ def test_csv_has_one_row_per_condition_in_si_units_with_a_column_per_swept_key(t
     assert header == ["babbling", "plant.tendon_stiffness", *CSV_COLUMNS[1:]]
     doc = json.loads(invoke(tiny_sweep_run, "--format", "json").output)
     expected = [(g, c) for g in doc["groups"] for c in g["conditions"]]
-    assert len(rows) == len(expected) == 12
-    for row, (g, c) in zip(rows, expected, strict=True):
-        assert row["babbling"] == g["babbling"]
+    bounds = [(g, c) for g in doc["groups"][::2] for c in g["perfect_map"]]  # once per point
+    assert len(rows) == len(expected) + len(bounds) == 12 + 6
+    labels = [g["babbling"] for g, _ in expected] + ["perfect map"] * len(bounds)
+    for row, label, (g, c) in zip(rows, labels, expected + bounds, strict=True):
+        assert row["babbling"] == label
         assert float(row["plant.tendon_stiffness"]) == g["sweep"]["plant.tendon_stiffness"]
         assert int(row["condition_id"]) == c["id"] and int(row["successes"]) == c["successes"]
         assert float(row["foot_rmse_m"]) == c["foot_rmse_m"]
