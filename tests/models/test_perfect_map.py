@@ -1,4 +1,4 @@
-"""The perfect-map inverse map: hand statics, the tendon-motor law inverted, the plant in the air."""
+"""The perfect-map inverse map: hand statics, the motor law inverted, the plant in the air."""
 
 from __future__ import annotations
 
