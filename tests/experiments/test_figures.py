@@ -197,7 +197,9 @@ def test_foot_path_panels_frame_the_desired_and_the_obtained_paths(trial):
     for ax in fig.get_axes():
         (x0, x1), (z0, z1) = ax.get_xlim(), ax.get_ylim()
         lines = [ln for ln in ax.get_lines() if ln.get_label() != "ground"]
-        assert len(lines) == 3  # desired, left foot, right foot
+        assert len(lines) == 5  # desired, left foot, right foot, the bound's left and right
+        assert {"perfect map, left foot", "perfect map, right foot"} <= {
+            ln.get_label() for ln in lines}
         for line in lines:
             x, z = (np.asarray(v, float) for v in line.get_data())
             assert x.min() >= x0 and x.max() <= x1 and z.min() >= z0 and z.max() <= z1

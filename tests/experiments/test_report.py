@@ -139,7 +139,8 @@ def test_report_writes_its_tables_as_markdown_with_the_cells_of_the_page(report)
     assert tables.count("## This run beside the paper") == 2
     assert tables.count("## All trials") == 2
     rows = [ln for ln in tables.splitlines() if ln.startswith("| ") and "---" not in ln]
-    assert len(rows) == 2 * (1 + 8) + 2 * (1 + 6)  # heads + quantities, heads + kinds x conditions
+    # heads + quantities, heads + kinds x conditions + the perfect-map bound's conditions
+    assert len(rows) == 2 * (1 + 8) + 2 * (1 + 6 + 3)
     for row in rows:
         for cell in row.strip("| ").split(" | "):
             assert f">{html.escape(cell)}</t" in page, cell
