@@ -107,3 +107,30 @@ def test_trial_refuses_a_parameter_file_changed_after_the_batch_started():
     stale = dataclasses.replace(spec, parameter_sha256="0" * 64)
     with pytest.raises(ConfigError, match="parameter file changed after the batch started"):
         run_trial(stale)
+
+
+def test_trial_carries_the_perfect_map_bound_per_condition(result):
+    _, res, phases = result
+    for cid in (1, 2, 3):
+        assert isinstance(res.metrics[f"perfect_map.c{cid}.success"], bool)
+        assert res.metrics[f"perfect_map.c{cid}.max_displacement_m"] is not None
+        assert len(res.series[f"perfect_map.c{cid}.foot_hx_l"]) == len(
+            res.series[f"perfect_map.c{cid}.time"])
+    assert "perfect map" in phases and "perfect_map" in res.durations
+
+
+@pytest.mark.slow
+def test_the_bound_tracked_afresh_gives_the_numbers_run_once_per_config(result):
+    from cosim.parameters import load_parameters
+    from experiments import protocol
+
+    spec, res, _ = result
+    params = load_parameters(spec.config.parameter_path())
+    protocol._BOUNDS.clear()
+    fresh, series = protocol.perfect_map_bound(spec.config, params,
+                                               protocol.design(spec.config, params),
+                                               lambda text: None)
+    stored = {k: v for k, v in res.metrics.items() if k.startswith("perfect_map.c")}
+    assert {k: v for k, v in fresh.items() if k.startswith("perfect_map.c")} == stored
+    key = "perfect_map.c2.foot_hz_r"
+    assert np.array_equal(series[key], res.series[key])
