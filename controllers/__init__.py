@@ -8,6 +8,7 @@ from controllers.babbling_natural import NaturalConfig as NaturalConfig
 from controllers.inverse_map_net import InverseMap as InverseMap
 from controllers.inverse_map_unit import InverseMapUnit as InverseMapUnit
 from controllers.leg_parameters import LegParameters as LegParameters
+from controllers.tracking import JointMap as JointMap
 from controllers.tracking import TrackingUnit as TrackingUnit
 from controllers.trajectory import Trajectory as Trajectory
 from controllers.trajectory import TrajectorySpec as TrajectorySpec

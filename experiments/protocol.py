@@ -12,6 +12,9 @@
 4. Metrics from ``experiments.metrics``: spread per leg, success / time / speed, the gait (cycles
    that advanced the hip, stance shares; ``stepped``: a success made by stepping, not one push),
    DFA alpha of the foot-hip distance per leg, joint and foot tracking errors per leg.
+5. The perfect-map bound: the same conditions tracked through the plant's own inverse map
+   (``models.perfect_map``) with the same metrics, ``perfect_map.c<k>.*``; it has no
+   randomness, so it is tracked once per process and config (:func:`perfect_map_bound`).
 
 Seeds: ``SeedSequence(seed)`` spawns one child per stage (the babbler's seed, each leg's map),
 so a trial depends only on its seed and config, never on which process runs it or when.
@@ -284,14 +287,15 @@ def perfect_map_bound(cfg: ExperimentConfig, params: ParameterSet, trajectory: A
     between the backends like any other metric)."""
     key = _bound_key(cfg, params)
     if key not in _BOUNDS:
-        _BOUNDS[key] = _track_perfect_map(cfg, params, trajectory, report)
+        _BOUNDS[key] = track_perfect_map(cfg, params, trajectory, report)
     bound, series = _BOUNDS[key]
     notes = list(bound[f"{PERFECT_MAP}.notes"])
     return {**bound, f"{PERFECT_MAP}.notes": notes}, {k: v.copy() for k, v in series.items()}
 
 
-def _track_perfect_map(cfg: ExperimentConfig, params: ParameterSet, trajectory: Any,
-                       report: Progress) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+def track_perfect_map(cfg: ExperimentConfig, params: ParameterSet, trajectory: Any,
+                      report: Progress) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """:func:`perfect_map_bound` tracked now, without looking for the numbers of this process."""
     from controllers.tracking import TrackingUnit
     from cosim.system import System
     from models.perfect_map import PlantInverseMap
@@ -299,7 +303,8 @@ def _track_perfect_map(cfg: ExperimentConfig, params: ParameterSet, trajectory: 
     plant = make_plant(cfg, params)
     plant.enter_initialization_mode(0.0)
     plant.exit_initialization_mode()
-    physical = plant.physical_parameters
+    physical = plant.physical_parameters  # the file's values with the config's overrides
+    plant.terminate()
     tracks = {}
     for cond in cfg.conditions:
         system = System(f"perfect_map_c{cond.id}")

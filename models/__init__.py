@@ -9,6 +9,7 @@ _LAZY = {
     "BipedPlant": "models.biped",
     "BipedParameters": "models.biped_params",
     "load_biped_parameters": "models.biped_params",
+    "PlantInverseMap": "models.perfect_map",
     "MotorParameters": "models.tendon_motor",
     "TendonMotorUnit": "models.tendon_motor",
     "fill_dae_builder": "models.tendon_motor",

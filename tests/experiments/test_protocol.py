@@ -126,8 +126,7 @@ def test_the_bound_tracked_afresh_gives_the_numbers_run_once_per_config(result):
 
     spec, res, _ = result
     params = load_parameters(spec.config.parameter_path())
-    protocol._BOUNDS.clear()
-    fresh, series = protocol.perfect_map_bound(spec.config, params,
+    fresh, series = protocol.track_perfect_map(spec.config, params,
                                                protocol.design(spec.config, params),
                                                lambda text: None)
     stored = {k: v for k, v in res.metrics.items() if k.startswith("perfect_map.c")}
