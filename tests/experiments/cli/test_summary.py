@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import html
 import io
 import json
 import shutil
@@ -61,7 +62,7 @@ def test_table_compares_the_run_with_the_paper_as_the_report_does(tiny_sweep_run
     assert result.output.count("This run beside the paper at plant.tendon_stiffness = ") == 2
     for group in run.groups:
         for cell in paper_comparison(group, rows):
-            assert cell in result.output and cell in report_html
+            assert cell in result.output and html.escape(cell) in report_html
     assert "Condition 2 success rate" in result.output and "75 %" in result.output
 
 
