@@ -31,9 +31,14 @@ from experiments.reference_check import ReferenceCheck
 from experiments.store import ResultStore, TrialRow
 from experiments.summary import (
     BOUND,
+    CONDITION_COLUMNS,
     GroupSummary,
     RunSummary,
     bound_cells,
+    condition_cells,
+    format_interval,
+    format_paper_value,
+    paper_comparison,
     point_bound,
     summarise_run,
 )
@@ -338,20 +343,19 @@ class _Sections:
 
 COMPARISON_HEAD = ("quantity", "paper, naive", "this run, naive", "paper, natural",
                    "this run, natural", "paper source")
-CONDITION_HEAD = ("babbling", "condition", "success", "successes by stepping", "speed, cm/s",
-                  "DFA alpha", "RMSE hip, knee (rad)", "foot RMSE, mm", "path deviation, mm")
+CONDITION_HEAD = ("babbling", "condition", *(heading for _, heading in CONDITION_COLUMNS))
 
 
 def comparison_rows(groups: list[GroupSummary], rows: dict[str, TrialRow]) -> list[list[str]]:
     """Cells (plain text) of the table of this run beside the paper, in ``COMPARISON_HEAD``
     order: one row per quantity of ``paper_reference.comparison_rows()``."""
     by_kind = {g.babbling: g for g in groups}
-    ours = {kind: _our_values(by_kind.get(kind), rows) for kind in ("naive", "natural")}
+    ours = {kind: paper_comparison(by_kind.get(kind), rows) for kind in ("naive", "natural")}
     out = []
     for i, ref in enumerate(paper_reference.comparison_rows()):
         cells = [ref.quantity]
         for kind in ("naive", "natural"):
-            cells += [_paper_cell(ref.quantity, getattr(ref, kind)), ours[kind][i]]
+            cells += [format_paper_value(ref.quantity, getattr(ref, kind)), ours[kind][i]]
         cells.append(ref.source)
         out.append(cells)
     return out
@@ -381,54 +385,16 @@ def markdown_table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
     return "\n".join([line(head), line(["---"] * len(head)), *(line(r) for r in rows)])
 
 
-def _our_values(group: GroupSummary | None, rows: dict[str, TrialRow]) -> list[str]:
-    """This run's cells, in the order of ``paper_reference.comparison_rows()``; the one-trial
-    spread is the group's first trial's (lowest seed in grid order)."""
-    if group is None:
-        return ["not run"] * len(paper_reference.comparison_rows())
-    c2, c3 = group.conditions.get(2), group.conditions.get(3)
-    first = rows[group.trial_ids[0]]
-    one = ", ".join(_num(first.metrics.get(f"spread_{leg}")) for leg in ("l", "r"))
-    one += f" (seed {first.seed})"
-    test = group.dfa_tests.get((2, 3))
-    alphas = " -> ".join(
-        f"C{cid} {_num(c.alpha.estimate if c.alpha else None)}"
-        for cid, c in sorted(group.conditions.items())
-    )
-    return [
-        one,
-        _interval(group.spread),
-        _rate(c2.success_rate) if c2 else "n/a",
-        _interval(c2.speed, 100.0) if c2 else "n/a",
-        _rate(c3.success_rate) if c3 else "n/a",
-        _interval(c3.speed, 100.0) if c3 else "n/a",
-        alphas or "n/a",
-        f"{test.p_value:.3g}" if test else "n/a",
-    ]
-
-
 def condition_rows(groups: list[GroupSummary], names: dict[int, str]) -> list[list[str]]:
     """Cells (plain text) of the per-condition table, in ``CONDITION_HEAD`` order: each group's
     conditions, then the perfect-map bound's (one track each)."""
     out = []
     for g in groups:
         for cid, c in g.conditions.items():
-            out.append([
-                g.babbling,
-                f"{cid}: {names.get(cid, '')}",
-                _rate(c.success_rate),
-                f"{c.stepped} of {c.successes}",
-                _interval(c.speed, 100.0),
-                _interval(c.alpha),
-                f"{_mean_str(c.rmse_q_hip_rad, 1.0)}, {_mean_str(c.rmse_q_knee_rad, 1.0)}",
-                _mean_str(c.foot_rmse_m, 1000.0),
-                _mean_str(c.path_deviation_m, 1000.0),
-            ])
+            out.append([g.babbling, f"{cid}: {names.get(cid, '')}",
+                        *condition_cells(c).values()])
     for cid, c in sorted(point_bound(groups).items()):
-        cells = bound_cells(c)
-        out.append([BOUND, f"{cid}: {names.get(cid, '')}", cells["success"], cells["stepped"],
-                    cells["speed"], cells["alpha"], cells["rmse"], cells["foot_rmse"],
-                    cells["path_deviation"]])
+        out.append([BOUND, f"{cid}: {names.get(cid, '')}", *bound_cells(c).values()])
     return out
 
 
@@ -443,7 +409,7 @@ BOUND_NOTE = (
 
 def spread_line(groups: list[GroupSummary]) -> str:
     """Mean spread per babbling type, one line."""
-    spreads = "; ".join(f"{g.babbling}: {_interval(g.spread)}" for g in groups)
+    spreads = "; ".join(f"{g.babbling}: {format_interval(g.spread)}" for g in groups)
     return f"Spread, mean [95 % CI] over legs and trials: {spreads}"
 
 
@@ -584,45 +550,10 @@ def _has(series: dict[str, dict[str, np.ndarray]], *keys: str) -> bool:
     return all(k in s for s in series.values() for k in keys)
 
 
-def _rate(iv: Interval) -> str:
-    if iv.n == 0:
-        return "n/a"
-    bounds = f"[{100 * iv.low:.0f}, {100 * iv.high:.0f}]"
-    return f"{iv.estimate * iv.n:.0f}/{iv.n} = {100 * iv.estimate:.0f} % {bounds}"
-
-
-def _interval(iv: Interval | None, scale: float = 1.0) -> str:
-    if iv is None:
-        return "n/a"
-    if math.isnan(iv.low):
-        return f"{iv.estimate * scale:.3g} (n = 1)"
-    return f"{iv.estimate * scale:.3g} [{iv.low * scale:.3g}, {iv.high * scale:.3g}] (n = {iv.n})"
-
-
 def _mean(values: Sequence[float]) -> Interval | None:
     """Mean of values that cannot be negative (distances), 95 % t interval clipped at 0; None
     without values."""
     return mean_interval(values, bounds=(0.0, math.inf)) if values else None
-
-
-def _mean_str(values: Sequence[float], scale: float) -> str:
-    return f"{np.mean(values) * scale:.3g}" if values else "n/a"
-
-
-def _paper_cell(quantity: str, value: float | str | None) -> str:
-    if value is None:
-        return "-"
-    if isinstance(value, str):
-        return value
-    if "success rate" in quantity:
-        return f"{100 * value:.0f} %"
-    if quantity.endswith(", p"):
-        return f"~{value}"
-    return f"{value:g}"
-
-
-def _num(value: float | None) -> str:
-    return "n/a" if value is None else f"{value:.2f}"
 
 
 def _kv(mapping: dict[str, Any]) -> str:
