@@ -22,6 +22,7 @@ nav:
   - A partner's FMU in the biped: partner-fmu.md
   - FMU export and runtime: fmu-export.md
   - Experiment configs: configs.md
+  - Calibrating the plant: calibration.md
   - Batches on a Dask cluster: dask.md
   - Results: results.md
   - The study and the paper: study.md

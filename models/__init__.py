@@ -1,6 +1,6 @@
 """Physical models as units: the Exudyn biped plant, tendon-motor dynamics, parameter sets."""
 
-from models.parameter_files import PAPER_BIPED, PARAMS_DIR
+from models.parameter_files import PAPER_BIPED, PAPER_BIPED_PRIOR, PARAMS_DIR
 
 # everything is imported on first use: the plant (Exudyn, compiled kernels), the tendon-motor unit
 # (casadi) and the pictures (matplotlib) load only if needed, and importing the leg's geometry
@@ -30,4 +30,4 @@ def __getattr__(name: str):
     raise AttributeError(f"module 'models' has no attribute '{name}'")
 
 
-__all__ = ["PAPER_BIPED", "PARAMS_DIR", *_LAZY]
+__all__ = ["PAPER_BIPED", "PAPER_BIPED_PRIOR", "PARAMS_DIR", *_LAZY]

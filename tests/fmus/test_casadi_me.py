@@ -61,7 +61,7 @@ def test_default_me_integration_matches_cvode_on_the_tendon_motor(tendon_motor_m
                          output=["motor_speed_l1"])
     np.testing.assert_allclose(cvode["time"], np.arange(201) * h, rtol=0, atol=1e-12)
     reference = cvode["motor_speed_l1"]
-    assert np.ptp(reference) > 10.0  # the motor spins up by tens of rad/s
+    assert np.ptp(reference) > 5.0  # the motor spins up by several rad/s
     error = np.abs(_motor_speed(tendon_motor_me, h, stop) - reference)
     assert error.max() < 1e-3  # default: Dormand-Prince, rtol 1e-6, atol 1e-8
     rk4 = np.abs(_motor_speed(tendon_motor_me, h, stop, method="rk4", substeps=1) - reference)

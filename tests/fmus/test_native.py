@@ -209,7 +209,8 @@ def test_fmpy_simulates_the_cs_fmu_like_the_project_master(native_fmus):
         for k in range(40):
             fmu.do_step(k * STEP, STEP)
             ours.append(fmu.get("tension_l1"))
-    np.testing.assert_array_equal(result["tension_l1"][1:41], ours)
+    # the same C code and steps: equal to a few ulps (the last bits differ on some parameter sets)
+    np.testing.assert_allclose(result["tension_l1"][1:41], ours, rtol=1e-14, atol=0)
 
 
 def test_fmpy_simulates_the_me_fmu_close_to_the_cs_fmu(native_fmus):

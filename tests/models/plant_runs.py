@@ -6,13 +6,16 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from models import PAPER_BIPED_PRIOR
 from models.biped import MOTORS, BipedPlant
 
 STEP = 0.005
 
 
 def started(mode: str = "monolithic", params=None, **unit_parameters) -> BipedPlant:
-    """A plant past initialisation, ready to step."""
+    """A plant past initialisation, ready to step; by default on the prior parameter file (every
+    estimate at its prior value), the set the hand calculations of the plant tests use."""
+    params = PAPER_BIPED_PRIOR if params is None else params
     plant = BipedPlant("plant", params=params, mode=mode, **unit_parameters)
     plant.enter_initialization_mode(0.0)
     plant.exit_initialization_mode()

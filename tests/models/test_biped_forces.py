@@ -13,12 +13,12 @@ import numba
 import numpy as np
 import pytest
 
-from models import PAPER_BIPED, load_biped_parameters
+from models import PAPER_BIPED_PRIOR, load_biped_parameters
 from models.biped_forces import _stop_torque, kernel_cache_dir
 from tests.models.force_law_edit import probe_around_an_edit
 from tests.models.plant_runs import drive, random_pwm, started
 
-P = load_biped_parameters(PAPER_BIPED)
+P = load_biped_parameters(PAPER_BIPED_PRIOR)
 ANGLES = ["q_hip_l", "q_knee_l", "q_hip_r", "q_knee_r"]
 
 
@@ -73,10 +73,10 @@ def test_error_in_the_air_falls_faster_than_first_order_in_the_step():
 
 _PROBE = """
 import numpy as np
-from models import PAPER_BIPED, load_biped_parameters
+from models import PAPER_BIPED_PRIOR, load_biped_parameters
 from models.compiled_physics import accelerations, pack_inertia
 from models.biped_forces import C_FORCES, make_context
-p = load_biped_parameters(PAPER_BIPED)
+p = load_biped_parameters(PAPER_BIPED_PRIOR)
 y = np.zeros(24)
 y[3] = p.knee_max + 0.02  # left knee 0.02 rad into its stop, at rest
 ctx = make_context(p, split=True)  # split: tendon tensions are inputs, here zero

@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 
 from cosim.parameters import load_parameters
-from models import PAPER_BIPED, load_biped_parameters
+from models import PAPER_BIPED_PRIOR, load_biped_parameters
 from models.biped import MOTORS
 from tests.models.plant_runs import drive, random_pwm, started
 
-RAW = load_parameters(PAPER_BIPED)
-P = load_biped_parameters(PAPER_BIPED)
+RAW = load_parameters(PAPER_BIPED_PRIOR)
+P = load_biped_parameters(PAPER_BIPED_PRIOR)
 ARM = 0.015  # |moment arm| of every default routing entry, m (checked below)
 NO_STICK = {"gearhead.coulomb_torque": 0.0}  # static equilibria are points, not sets
 STALL_GAIN = 0.5 * (P.gear_efficiency + 1.0 / P.gear_efficiency_back)

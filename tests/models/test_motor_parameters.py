@@ -10,7 +10,7 @@ import pytest
 from controllers.leg_parameters import LegParameters
 from cosim.errors import ParameterFileError
 from cosim.parameters import load_parameters
-from models import PAPER_BIPED, load_biped_parameters
+from models import PAPER_BIPED_PRIOR, load_biped_parameters
 from models.motor_parameters import DriveParameters
 from models.tendon_motor import MotorParameters
 
@@ -28,7 +28,7 @@ READERS = {
 
 
 def _rewrite(tmp_path: Path, old: str, new: str) -> Path:
-    text = PAPER_BIPED.read_text(encoding="utf-8")
+    text = PAPER_BIPED_PRIOR.read_text(encoding="utf-8")
     assert old in text
     path = tmp_path / "biped.toml"
     path.write_text(text.replace(old, new, 1), encoding="utf-8")
@@ -36,7 +36,7 @@ def _rewrite(tmp_path: Path, old: str, new: str) -> Path:
 
 
 def test_reader_gives_the_paper_drive_and_its_no_load_tendon_speed():
-    d = DriveParameters.from_parameter_set(load_parameters(PAPER_BIPED))
+    d = DriveParameters.from_parameter_set(load_parameters(PAPER_BIPED_PRIOR))
     assert (d.pwm_max_count, d.pwm_max_voltage, d.nominal_voltage) == (255.0, 8.5, 24.0)
     assert (d.terminal_resistance, d.terminal_inductance, d.torque_constant) == (10.0, 5e-4,
                                                                                  0.0245)
@@ -47,15 +47,15 @@ def test_reader_gives_the_paper_drive_and_its_no_load_tendon_speed():
 
 
 def test_tendon_motor_reads_the_paper_motor_numbers():
-    mp = MotorParameters.from_parameter_set(PAPER_BIPED, inductive=True)
+    mp = MotorParameters.from_parameter_set(PAPER_BIPED_PRIOR, inductive=True)
     for name, value in MOTOR_HAND.items():
         assert getattr(mp, name) == value, name
     assert mp.terminal_inductance == 0.0005
-    assert MotorParameters.from_parameter_set(PAPER_BIPED).terminal_inductance == 0.0
+    assert MotorParameters.from_parameter_set(PAPER_BIPED_PRIOR).terminal_inductance == 0.0
 
 
 def test_plant_reads_the_paper_motor_numbers():
-    p = load_biped_parameters(PAPER_BIPED)
+    p = load_biped_parameters(PAPER_BIPED_PRIOR)
     assert (p.pwm_max_count, p.pwm_max_voltage, p.nominal_voltage) == (255.0, 8.5, 24.0)
     assert (p.terminal_resistance, p.terminal_inductance, p.torque_constant) == (10.0, 5e-4,
                                                                                  0.0245)
@@ -65,7 +65,7 @@ def test_plant_reads_the_paper_motor_numbers():
 
 
 def test_controllers_read_the_paper_motor_speed():
-    leg = LegParameters.from_parameter_set(load_parameters(PAPER_BIPED))
+    leg = LegParameters.from_parameter_set(load_parameters(PAPER_BIPED_PRIOR))
     d = leg.drive
     assert (d.no_load_speed, d.gear_ratio, d.spool_radius) == (970.0, 21.0, 0.008)
     assert leg.max_tendon_speed_m_s == pytest.approx(970.0 / 21.0 * 0.008, rel=1e-15)
@@ -82,7 +82,7 @@ def test_controllers_read_the_paper_motor_speed():
     ("motor.no_load_speed", 0.0),
 ])
 def test_every_user_refuses_the_same_out_of_range_value_naming_the_key(reader, key, value):
-    params = load_parameters(PAPER_BIPED).with_values({key: value})
+    params = load_parameters(PAPER_BIPED_PRIOR).with_values({key: value})
     with pytest.raises(ParameterFileError, match=key.replace(".", r"\.")):
         reader(params)
 
@@ -95,7 +95,7 @@ def test_every_user_refuses_a_wrong_unit_naming_the_key(tmp_path, reader):
 
 
 def test_a_missing_drive_key_is_refused_naming_it(tmp_path):
-    text = PAPER_BIPED.read_text(encoding="utf-8")
+    text = PAPER_BIPED_PRIOR.read_text(encoding="utf-8")
     lines = [ln for ln in text.splitlines() if not ln.startswith("no_load_current")]
     path = tmp_path / "biped.toml"
     path.write_text("\n".join(lines), encoding="utf-8")

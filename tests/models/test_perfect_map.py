@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from cosim.errors import InputError
-from models import PAPER_BIPED
+from models import PAPER_BIPED_PRIOR
 from models.biped_forces import pack_parameters
 from models.biped_params import load_biped_parameters
 from models.perfect_map import PlantInverseMap, held_tension, motor_voltage, output_torque
@@ -16,7 +16,7 @@ from models.perfect_map import PlantInverseMap, held_tension, motor_voltage, out
 
 @pytest.fixture(scope="module")
 def params():
-    return load_biped_parameters(PAPER_BIPED)
+    return load_biped_parameters(PAPER_BIPED_PRIOR)
 
 
 def _gravity_torques(p, q_hip: float, q_knee: float) -> np.ndarray:
@@ -89,12 +89,12 @@ def test_played_through_the_tracker_the_plant_follows_the_path_in_the_air(params
     from models.biped import BipedPlant
     from models.leg import foot_position
 
-    trajectory = design_trajectory(load_parameters(PAPER_BIPED), TrajectorySpec())
+    trajectory = design_trajectory(load_parameters(PAPER_BIPED_PRIOR), TrajectorySpec())
     maps = {leg: PlantInverseMap(params, leg) for leg in ("l", "r")}
     tracker = TrackingUnit("tracker", trajectory, maps)
     system = System("air")
     system.add_unit(tracker)
-    system.add_unit(BipedPlant("plant", params=PAPER_BIPED, backend="compiled"))
+    system.add_unit(BipedPlant("plant", params=PAPER_BIPED_PRIOR, backend="compiled"))
     for leg in ("l", "r"):
         for m in (1, 2, 3):
             system.connect(f"tracker.pwm_{leg}{m}", f"plant.pwm_{leg}{m}")

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from cosim.errors import CapabilityError
-from models import PAPER_BIPED, load_biped_parameters
+from models import PAPER_BIPED_PRIOR, load_biped_parameters
 from models.biped import BACKENDS
 from models.plant_physics import PlantPhysics, pose_coordinates
 from tests.models import reference_trace as trace
@@ -17,7 +17,7 @@ REFERENCE = np.load(trace.DATA)
 
 def trace_parameters():
     """The paper set with the actuator terms where they reduce to the trace's law."""
-    return load_biped_parameters(PAPER_BIPED).with_values(
+    return load_biped_parameters(PAPER_BIPED_PRIOR).with_values(
         hip_height=trace.HIP_HEIGHT, gear_efficiency=1.0, gear_efficiency_back=1.0,
         gear_coulomb_torque=0.0, decay_mode="brake", hip_damping=0.0, knee_damping=0.0)
 
@@ -44,7 +44,7 @@ def test_backends_are_siblings_behind_one_interface():
 
 
 def test_named_accessors_read_the_pose_they_were_given():
-    p = load_biped_parameters(PAPER_BIPED)
+    p = load_biped_parameters(PAPER_BIPED_PRIOR)
     angles = np.array([[0.2, 0.5], [-0.1, 0.3]])
     for cls in BACKENDS.values():
         physics = cls(p)
@@ -61,6 +61,6 @@ def test_named_accessors_read_the_pose_they_were_given():
 
 
 def test_tree_kinematics_are_refused_by_a_backend_without_them():
-    p = load_biped_parameters(PAPER_BIPED)
+    p = load_biped_parameters(PAPER_BIPED_PRIOR)
     with pytest.raises(CapabilityError, match="only in the Exudyn backend"):
         BACKENDS["compiled"](p).tree_foot_position(0)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from models import PAPER_BIPED, load_biped_parameters
+from models import PAPER_BIPED_PRIOR, load_biped_parameters
 from models.tendon_motor_law import (
     gear_gain,
     moved_anchor,
@@ -14,7 +14,7 @@ from models.tendon_motor_law import (
     winding_drive,
 )
 
-P = load_biped_parameters(PAPER_BIPED)
+P = load_biped_parameters(PAPER_BIPED_PRIOR)
 ETA_F, ETA_B = P.gear_efficiency, P.gear_efficiency_back
 
 

@@ -3,6 +3,8 @@ errors that name the file and the key."""
 
 from __future__ import annotations
 
+import re
+
 import pytest
 
 from experiments.calibration.config import (
@@ -10,7 +12,7 @@ from experiments.calibration.config import (
     CalibrationFileError,
     load_calibration,
 )
-from models import PAPER_BIPED
+from models import PAPER_BIPED_PRIOR
 from tests.experiments.calibration.conftest import write_calibration
 
 GOOD_TARGETS = '[targets]\n"spread.natural.l" = { value = 0.6, weight = 400.0 }\n'
@@ -19,18 +21,22 @@ GOOD_TARGETS = '[targets]\n"spread.natural.l" = { value = 0.6, weight = 400.0 }\
 def with_range(tmp_path, key_line: str, ranged: str) -> str:
     """A copy of the paper parameter file whose leaf ``key_line`` gets ``range = ranged``
     (read by the calibration file's checks; the tests that use it leave out the plant's)."""
-    text = PAPER_BIPED.read_text(encoding="utf-8")
+    text = PAPER_BIPED_PRIOR.read_text(encoding="utf-8")
     start = text.index(key_line)
     end = text.index("}", start)
+    leaf = re.sub(r", range = \[[^]]*\]", "", text[start:end])
     path = tmp_path / "ranged.toml"
-    path.write_text(text[:end] + f", range = {ranged} " + text[end:], encoding="utf-8")
+    path.write_text(text[:start] + leaf + f", range = {ranged} " + text[end:], encoding="utf-8")
     return str(path)
 
 
 def test_the_packaged_paper_calibration_loads():
     cal = load_calibration(PACKAGED_CALIBRATIONS / "paper_babbling.toml")
-    assert [p.key for p in cal.parameters] == ["gearhead.efficiency", "tendon.damping",
-                                               "motor.no_load_current"]
+    assert [p.key for p in cal.parameters] == [
+        "gearhead.efficiency", "gearhead.efficiency_back", "gearhead.coulomb_torque",
+        "joints.knee_pretension", "joints.knee_spring_stiffness", "joints.knee_damping",
+        "routing.knee_arm_taper", "joints.wrap_friction"]
+    assert cal.parameter_path.name == "paper_biped_prior.toml"
     assert cal.kinds == ("naive", "natural") and cal.duration_s == 120.0
     assert {t.name: t.value for t in cal.targets}["spread.naive.r"] == 0.18
 
@@ -39,7 +45,7 @@ def test_bounds_default_to_the_leafs_range(tmp_path):
     ranged = with_range(tmp_path, "efficiency = {", "[0.6, 0.9]")
     path = write_calibration(tmp_path, '[parameters]\n"gearhead.efficiency" = {}\n'
                              + GOOD_TARGETS)
-    text = path.read_text().replace(str(PAPER_BIPED), ranged)
+    text = path.read_text().replace(str(tmp_path / "unranged.toml"), ranged)
     path.write_text(text)
     p = load_calibration(path, check_plant=False).parameters[0]
     assert (p.low, p.high, p.start) == (0.6, 0.9, 0.75)
@@ -103,7 +109,7 @@ def test_bounds_outside_the_leafs_range_are_refused(tmp_path):
     ranged = with_range(tmp_path, "efficiency = {", "[0.6, 0.9]")
     path = write_calibration(tmp_path, '[parameters]\n"gearhead.efficiency" = '
                              '{ bounds = [0.5, 0.9] }\n' + GOOD_TARGETS)
-    path.write_text(path.read_text().replace(str(PAPER_BIPED), ranged))
+    path.write_text(path.read_text().replace(str(tmp_path / "unranged.toml"), ranged))
     with pytest.raises(CalibrationFileError, match=r"bounds \[0.5, 0.9\] lie outside the leaf's "
                        r"range \[0.6, 0.9\]"):
         load_calibration(path, check_plant=False)
