@@ -127,6 +127,7 @@ def test_real_plant_babbling_replayed_gives_back_its_pwm_within_the_test_error(p
     assert replay_mse <= 1.1 * result.test_mse
 
 
+@pytest.mark.slow
 def test_designed_cycle_played_open_loop_moves_the_plant_joints_in_step(plant_babbling):
     from controllers.trajectory import TrajectorySpec, design_trajectory
     from cosim.master import Master

@@ -19,6 +19,7 @@ def trial(tiny_sweep_run):
         return {r.babbling: (store.load_series(r.trial_id), r.metrics) for r in rows}
 
 
+@pytest.mark.slow
 def test_babbling_figure_has_joint_and_endpoint_panels_per_leg_titled_with_the_spread(trial):
     series = {k: s for k, (s, _) in trial.items()}
     spreads = {k: {leg: m[f"spread_{leg}"] for leg in "lr"} for k, (_, m) in trial.items()}
@@ -31,6 +32,7 @@ def test_babbling_figure_has_joint_and_endpoint_panels_per_leg_titled_with_the_s
             assert f"{kind}, {name} leg: endpoint space, spread {by_leg[leg]:.2f}" in titles
 
 
+@pytest.mark.slow
 def test_babbling_figure_plots_the_recorded_samples(trial):
     series = {k: s for k, (s, _) in trial.items()}
     fig = figures.babbling_figure(series, {})
@@ -39,6 +41,7 @@ def test_babbling_figure_plots_the_recorded_samples(trial):
     assert np.array_equal(y, series["naive"]["babbling.q_knee_l"])
 
 
+@pytest.mark.slow
 def test_foot_path_figure_has_a_panel_per_condition_and_babbling_type(trial):
     series = {k: s for k, (s, _) in trial.items()}
     names = {1: "in the air", 2: "slight contact", 3: "1 cm under ground"}
@@ -47,6 +50,7 @@ def test_foot_path_figure_has_a_panel_per_condition_and_babbling_type(trial):
     assert titles == [f"{k}: Condition {c} ({n})" for k in series for c, n in names.items()]
 
 
+@pytest.mark.slow
 def test_dfa_figure_draws_one_dot_per_stored_alpha(tiny_sweep_run):
     summary = summarise_run(tiny_sweep_run)
     groups = [g for g in summary.groups if g.sweep["plant.tendon_stiffness"] == 2000]
@@ -57,6 +61,7 @@ def test_dfa_figure_draws_one_dot_per_stored_alpha(tiny_sweep_run):
     assert drawn == sorted(a for by_c in alphas.values() for vs in by_c.values() for a in vs)
 
 
+@pytest.mark.slow
 def test_sweep_figure_uses_a_log_axis_over_a_decade(tiny_sweep_run):
     summary = summarise_run(tiny_sweep_run)
     rates = {2: {g.babbling: [] for g in summary.groups}}
@@ -131,6 +136,7 @@ def test_sweep_tracking_figure_draws_one_line_per_type_and_panel_in_mm_and_cm():
     assert fig._suptitle.get_text() == "Spread, tracking and displacement vs plant.tendon_stiffness"
 
 
+@pytest.mark.slow
 def test_sweep_tracking_figure_of_a_real_run_plots_the_summarys_means(tiny_sweep_run):
     summary = summarise_run(tiny_sweep_run)
     values = [2000.0, 20000.0]
@@ -191,6 +197,7 @@ def test_outputs_figure_draws_each_output_once_on_its_groups_panel():
         assert np.array_equal(drawn[name], values)
 
 
+@pytest.mark.slow
 def test_foot_path_panels_frame_the_desired_and_the_obtained_paths(trial):
     series = {k: s for k, (s, _) in trial.items()}
     fig = figures.foot_paths_figure(series, {1: "in the air", 2: "slight contact"})
@@ -205,6 +212,7 @@ def test_foot_path_panels_frame_the_desired_and_the_obtained_paths(trial):
             assert x.min() >= x0 and x.max() <= x1 and z.min() >= z0 and z.max() <= z1
 
 
+@pytest.mark.slow
 def test_foot_path_legend_tells_types_and_legs_apart_readably_at_900_px(trial):
     series = {k: s for k, (s, _) in trial.items()}
     fig = figures.foot_paths_figure(series, {1: "in the air", 2: "slight contact"})

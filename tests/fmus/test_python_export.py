@@ -20,6 +20,8 @@ from fmus.registry import UNITS
 
 from .conftest import export_arguments
 
+pytestmark = pytest.mark.slow  # every test here exports Python FMUs of every kind
+
 CASES = [(kind, fmi) for kind in UNITS for fmi in (2, 3)]
 IDS = [f"{kind}-fmi{fmi}" for kind, fmi in CASES]
 H = 0.005  # s, the study's control step

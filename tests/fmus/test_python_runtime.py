@@ -84,6 +84,7 @@ def test_a_c_host_without_libpython_runs_an_exported_python_fmu(python_fmus, c_h
     assert "libpython" not in linked
 
 
+@pytest.mark.slow
 def test_the_runtime_binary_needs_no_libpython_and_no_cxx_runtime(python_fmus, tmp_path):
     for fmi in (2, 3):
         folder = extract(python_fmus["inverse-map", fmi], tmp_path / f"fmi{fmi}")
@@ -183,6 +184,7 @@ def fmpy_slave(fmu: Path, fmi: int, name: str = "unit", **kwargs):
     return slave, {v.name: v.valueReference for v in md.modelVariables}
 
 
+@pytest.mark.slow
 def test_fmi3_passes_the_start_time_to_the_unit(python_fmus):
     slave, refs = fmpy_slave(python_fmus["babbling-natural", 3], 3)
     slave.instantiate()
@@ -222,6 +224,7 @@ def instantiate_recording(slave, fmi: int) -> list[tuple[int, str]]:
     return messages
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("fmi", (2, 3))
 def test_a_failing_step_is_an_error_and_the_instance_resets_and_runs_again(python_fmus, fmi):
     from fmpy.fmi1 import FMICallException
@@ -257,6 +260,7 @@ def test_a_failing_step_is_an_error_and_the_instance_resets_and_runs_again(pytho
         slave.freeInstance()
 
 
+@pytest.mark.slow
 def test_an_fmu_refuses_an_instantiation_with_another_guid(python_fmus):
     slave, _ = fmpy_slave(python_fmus["babbling-naive", 2], 2, guid="{not-this-one}")
     with pytest.raises(Exception, match="Failed to instantiate"):

@@ -11,6 +11,7 @@ from experiments.config import validate_config
 from experiments.protocol import run_babbling
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", ["naive", "natural"])
 def test_direct_babble_equals_the_protocols_babbling_run(kind):
     cfg = validate_config({"name": "t", "plant": {"backend": "compiled"},
