@@ -56,7 +56,7 @@ def overview(out: Path) -> Path:
         1, 2, figsize=(11.0, 4.6), gridspec_kw={"width_ratios": [1.0, 1.45]}
     )
     geom = BipedGeometry.from_parameters(PAPER_BIPED)
-    reach = geom.thigh_length + geom.shank_length + geom.foot_radius + 0.05
+    reach = geom.leg.thigh_length_m + geom.leg.shank_length_m + geom.leg.foot_radius_m + 0.05
     BipedDrawing(ax_b, geom, POSE, (-reach, reach))
     ax_b.set(xlim=(-reach, reach), ylim=(-0.05, 0.62), aspect="equal", xlabel="x (m)",
              ylabel="z (m)")

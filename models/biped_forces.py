@@ -5,7 +5,7 @@ One function evaluates every applied generalised force of the 12 plant coordinat
 (the equations are written out in ``models/biped.py``). It is compiled (numba, ``cache=True`` so
 the JIT cost is paid once per machine, not per process, in a cache directory keyed by the source:
 :func:`kernel_cache_dir`) because Exudyn calls it four times per
-RK44 step: in Python floats it was 77 % of the prototype's run time (EXUDYN_NOTES.md).
+RK44 step, and in Python floats it would dominate the run time.
 """
 
 from __future__ import annotations

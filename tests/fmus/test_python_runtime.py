@@ -294,8 +294,8 @@ def test_the_pythonfmu_runtime_still_aborts_at_exit_in_fresh_runs(map_files, tmp
     of OLD_RUNS runs. How often comes and goes with the heap's layout (2 to 5 of 5 per FMU in
     benchmarks/fmu_exit_stress.py --runtime pythonfmu), hence several runs of two FMUs."""
     old = [export_python_fmu("tendon-motor", 2, tmp_path / "motors.fmu", runtime="pythonfmu"),
-           export_python_fmu("inverse-map", 3, tmp_path / "map.fmu", weights=map_files["l"],
-                             runtime="pythonfmu")]
+           export_python_fmu("inverse-map", 3, tmp_path / "map.fmu",
+                             args={"weights": map_files["l"]}, runtime="pythonfmu")]
     outcomes = []
     for k in range(OLD_RUNS):
         outcomes.append(run_probe("fmpy-simulate", old[k % 2]))

@@ -1,4 +1,4 @@
-"""The force law's smoothness at onset and the integration order it buys (issue 3, item 7).
+"""The force law's smoothness at onset and the integration order it buys.
 
 A fixed-step RK44 keeps its order only where the right-hand side is continuous in the state: a
 force that jumps when a joint enters its stop costs O(h) once per entry, and the babbling enters

@@ -1,4 +1,4 @@
-"""The plant's physics against hand calculations and independent computations (issue 3, item 5)."""
+"""The plant's physics against hand calculations and independent computations."""
 
 from __future__ import annotations
 

@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from cosim.errors import StepError
-from models import PAPER_BIPED, load_biped_parameters
+from models import PAPER_BIPED_PRIOR, load_biped_parameters
 from models.exudyn_physics import ExudynPhysics
 from tests.models.force_law_edit import probe_around_an_edit
 
-P = load_biped_parameters(PAPER_BIPED).with_values(hip_height=0.39)
+P = load_biped_parameters(PAPER_BIPED_PRIOR).with_values(hip_height=0.39)
 START = np.array([0.0, 0.0, 0.3, 0.6, -0.2, 0.4] + [0.0] * 6)
 VOLTS = P.pwm_max_voltage / P.pwm_max_count
 
@@ -61,10 +61,10 @@ def test_a_solver_with_another_stage_count_is_refused_not_silently_mistimed():
 
 _PROBE = """
 import numpy as np
-from models import PAPER_BIPED, load_biped_parameters
+from models import PAPER_BIPED_PRIOR, load_biped_parameters
 from models.biped_forces import C_FORCES, make_context
 from models.exudyn_callback import W_NEXT_STEP, W_SIZE, stage_call
-p = load_biped_parameters(PAPER_BIPED)
+p = load_biped_parameters(PAPER_BIPED_PRIOR)
 q = [0.0] * 12
 q[3] = p.knee_max + 0.02  # left knee 0.02 rad into its stop, at rest
 ctx = make_context(p, split=True)  # split: tendon tensions are inputs, here zero

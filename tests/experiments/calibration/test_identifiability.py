@@ -77,17 +77,17 @@ seed = 3
 points = 2
 step = 0.05
 [parameters]
-"gearhead.efficiency" = { bounds = [0.5, 0.95] }
+"joints.knee_pretension" = { bounds = [-0.1, 0.1] }
 """
-TRUTH = np.array([0.3])  # efficiency 0.635; the file's 0.75 is u = 0.56
+TRUTH = np.array([0.7])  # knee pretension 0.04 N m; the prior's 0 is u = 0.5
 TARGETS = ("stop_share.natural", "stop_share.naive")
 
 
 @pytest.mark.slow
 def test_calibration_recovers_the_parameter_its_targets_came_from(tmp_path):
     """Targets: the objective's own stop shares at TRUTH (12 s babbles, one seed). CMA-ES starts
-    at the parameter file's value and must end within 0.05 of TRUTH (normalised: +- 0.0225 in
-    efficiency), and TRUTH must lie inside the profile's 1-sd interval. The spreads are left
+    at the parameter file's value and must end within 0.05 of TRUTH (normalised: +- 0.01 N m of
+    knee pretension), and TRUTH must lie inside the profile's 1-sd interval. The spreads are left
     out: on one 12 s babble they jump with any change of the plant (the babble's path is
     chaotic), so they need the seeds and minutes of the real calibration to become informative."""
     probe = load_calibration(write_calibration(

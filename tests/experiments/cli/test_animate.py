@@ -104,7 +104,8 @@ def test_animate_names_the_segments_of_a_trial_file_when_the_one_asked_for_is_ab
     result = CliRunner().invoke(cli, ["animate", str(trial_file(tiny_sweep_run)), "--out",
                                       str(tmp_path / "x.gif"), "--segment", "c4"])
     assert result.exit_code == 2
-    assert "no segment 'c4' (segments: babbling, c1, c2, c3)" in result.stderr
+    assert ("no segment 'c4' (segments: babbling, c1, c2, c3, perfect_map.c1, perfect_map.c2, "
+            "perfect_map.c3)") in result.stderr
     assert not (tmp_path / "x.gif").exists()
 
 

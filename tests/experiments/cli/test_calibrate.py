@@ -63,7 +63,7 @@ def test_a_run_writes_parameter_file_and_report_and_resumes_from_its_store(tmp_p
     first = invoke(str(path), "--out", str(out), "--workers", "2", "--no-progress")
     assert first.exit_code == 0, first.output
     assert "(8 run now, 0 re-used; 0 failed)" in first.output  # 4 CMA + 4 profile evaluations
-    params = load_parameters(out / "paper_biped_calibrated.toml")
+    params = load_parameters(out / "unranged_calibrated.toml")
     source = params.quantity("gearhead.efficiency").source
     assert source.startswith(f"calibrated: {path}, objective ")
     assert 0.5 <= params.value("gearhead.efficiency") <= 0.95
