@@ -24,6 +24,7 @@ def summary(tiny_sweep_run):
     return summarise_run(tiny_sweep_run)
 
 
+@pytest.mark.slow
 def test_trials_are_grouped_by_babbling_type_and_sweep_point(summary):
     keys = [(g.babbling, g.sweep["plant.tendon_stiffness"]) for g in summary.groups]
     assert keys == [
@@ -50,6 +51,7 @@ def test_success_and_stepping_counts_and_wilson_intervals_match_the_stored_metri
             assert cond.stepped == stepped <= cond.successes
 
 
+@pytest.mark.slow
 def test_spread_and_alpha_values_are_the_stored_per_leg_values(summary, tiny_sweep_run):
     with ResultStore(tiny_sweep_run) as store:
         rows = {r.trial_id: r for r in store.trials(status="done")}
@@ -62,6 +64,7 @@ def test_spread_and_alpha_values_are_the_stored_per_leg_values(summary, tiny_swe
             assert cond.alphas == [a for a in stored if a is not None]
 
 
+@pytest.mark.slow
 def test_each_condition_carries_every_trials_largest_hip_displacement(summary, tiny_sweep_run):
     with ResultStore(tiny_sweep_run) as store:
         rows = {r.trial_id: r for r in store.trials(status="done")}
