@@ -37,6 +37,7 @@ def test_trials_are_grouped_by_babbling_type_and_sweep_point(summary):
     assert summary.condition_names == {1: "in the air", 2: "slight contact", 3: "1 cm under ground"}
 
 
+@pytest.mark.slow
 def test_success_and_stepping_counts_and_wilson_intervals_match_the_stored_metrics(
     summary, tiny_sweep_run
 ):
