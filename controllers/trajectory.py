@@ -26,6 +26,7 @@ import numpy as np
 
 from controllers.errors import TrajectoryInfeasibleError
 from controllers.leg_parameters import LegParameters, as_leg_parameters
+from controllers.nlp import solve
 from cosim.parameters import ParameterSet
 from models.leg import (
     JOINTS,
@@ -411,8 +412,7 @@ class _Problem:
         x0 = np.concatenate([guess.ravel(order="F"), (self.basis[0] @ guess).ravel(order="F"),
                              (self.basis[1] @ guess).ravel(order="F")])
         lbg = np.concatenate([np.zeros(ties.shape[0]), np.full(bounds.shape[0], -np.inf)])
-        result = solver(x0=x0, lbg=lbg, ubg=0)
-        status = solver.stats()["return_status"]
+        result, status = solve(solver, x0=x0, lbg=lbg, ubg=0)
         coefficients = np.array(result["x"])[: guess.size, 0]
         return coefficients.reshape(shape, order="F"), status
 
