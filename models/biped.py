@@ -53,7 +53,7 @@ import numpy as np
 
 from cosim.errors import InputError, ParameterFileError, StepError
 from cosim.parameters import ParameterSet, load_parameters
-from cosim.unit import PythonUnit
+from cosim.unit import Phase, PythonUnit
 from cosim.variables import real
 from models.biped_forces import (
     A_CURRENT,
@@ -193,16 +193,63 @@ class BipedPlant(PythonUnit):
     def _do_step(self, current_time: float, step_size: float) -> None:
         physics = self._require_physics()
         first, last = self._input_span  # inputs are declared contiguously
-        if self.mode == "monolithic":
-            volts = physics.params.pwm_max_voltage / physics.params.pwm_max_count
-            physics.set_raw_inputs(self.values[first:last], PWM_MAX, volts)
-        else:
-            physics.set_raw_inputs(self.values[first:last], math.inf, 1.0)
+        physics.set_raw_inputs(self.values[first:last], *self._input_scaling(physics))
         try:
             physics.advance(step_size)
         except StepError as exc:
             raise StepError(exc.reason, unit=self.name, time=current_time) from exc
         self._publish()
+
+    def run_open_loop(self, inputs: np.ndarray, step_size: float,
+                      outputs: Sequence[str]) -> np.ndarray:
+        """Advance one communication step of ``step_size`` (s) per row of ``inputs`` (steps x the
+        plant's inputs in declaration order, PWM counts or N) and return the named outputs after
+        every step (steps x outputs): the numbers ``set_real`` + ``do_step`` + ``get_real`` give
+        step by step, at a fraction of their cost on the compiled backend, for an input schedule
+        known in advance (a babble)."""
+        self._require("run_open_loop", Phase.STEP)
+        if not step_size > 0.0:
+            raise StepError(f"step size must be > 0, got {step_size}", unit=self.name,
+                            time=self.time)
+        physics = self._require_physics()
+        rows = np.asarray(inputs, dtype=float)
+        first, last = self._input_span
+        if rows.ndim != 2 or rows.shape[1] != last - first:
+            raise InputError(f"inputs must be (steps, {last - first}), got {rows.shape}",
+                             unit=self.name, time=self.time)
+        if not np.isfinite(rows).all():
+            k = int(np.argwhere(~np.isfinite(rows))[0, 0])
+            raise InputError(f"inputs row {k} is not finite", unit=self.name, time=self.time)
+        picks = self._signal_picks(outputs)
+        high, scale = self._input_scaling(physics)
+        try:
+            out = physics.advance_through(rows, step_size, high, scale, picks)
+        except StepError as exc:
+            raise StepError(exc.reason, unit=self.name, time=physics.time) from exc
+        finally:
+            self.time = physics.time
+        if len(rows):
+            self.values[first:last] = rows[-1].tolist()
+        self._publish()
+        return out
+
+    def _signal_picks(self, outputs: Sequence[str]) -> np.ndarray:
+        """Index into the physics' signal vector of each named output."""
+        if self._layout is None:
+            self._layout = self._output_layout()
+        first, picks = self._layout
+        names = {v.name: v.value_reference - first for v in self.outputs()}
+        unknown = [n for n in outputs if n not in names]
+        if unknown:
+            raise InputError(f"no output named {unknown[0]!r}", unit=self.name,
+                             variable=unknown[0], time=self.time)
+        return np.array([picks[names[n]] for n in outputs], dtype=np.int64)
+
+    def _input_scaling(self, physics: PlantPhysics) -> tuple[float, float]:
+        """(upper clip, scale) of the raw inputs: PWM counts -> V, or tensions in N as given."""
+        if self.mode == "monolithic":
+            return PWM_MAX, physics.params.pwm_max_voltage / physics.params.pwm_max_count
+        return math.inf, 1.0
 
     def _reset(self) -> None:
         super()._reset()

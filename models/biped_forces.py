@@ -21,7 +21,7 @@ from numba import njit
 
 from models import tendon_motor_law
 from models.biped_params import BipedParameters
-from models.tendon_motor_law import moved_anchor, stick_friction, tendon_motor
+from models.tendon_motor_law import moved_anchor, smooth_sign, stick_friction, tendon_motor
 
 _LAW_FILE = tendon_motor_law.__file__
 
@@ -208,7 +208,7 @@ def evaluate_with(y: np.ndarray, ctx: np.ndarray, trig: tuple) -> None:
     for i in range(N_COORDINATES):
         ctx[fo + i] = 0.0
     xd, zc, zd = y[n + Q_X], y[Q_Z], y[n + Q_Z]
-    ctx[fo + Q_X] = -ctx[pp + P_FCX] * math.tanh(xd / ctx[pp + P_VX]) - ctx[pp + P_BX] * xd
+    ctx[fo + Q_X] = -ctx[pp + P_FCX] * smooth_sign(xd / ctx[pp + P_VX]) - ctx[pp + P_BX] * xd
     if zc < 0.0:
         ctx[fo + Q_Z] += _hunt_crossley(-zc, -zd, ctx[pp + P_KG], ctx[pp + P_AG])
     l1, l2, rf = ctx[pp + P_L1], ctx[pp + P_L2], ctx[pp + P_RF]
@@ -276,8 +276,8 @@ def evaluate_with(y: np.ndarray, ctx: np.ndarray, trig: tuple) -> None:
             wrap_k += abs(ak) * tension
         if ctx[pp + P_MUW] > 0.0:
             vw = ctx[pp + P_VW]
-            ctx[fo + ih] -= ctx[pp + P_MUW] * wrap_h * math.tanh(dqh / vw)
-            ctx[fo + ik] -= ctx[pp + P_MUW] * wrap_k * math.tanh(dqk / vw)
+            ctx[fo + ih] -= ctx[pp + P_MUW] * wrap_h * smooth_sign(dqh / vw)
+            ctx[fo + ik] -= ctx[pp + P_MUW] * wrap_k * smooth_sign(dqk / vw)
 
 
 @njit(cache=True, error_model="numpy")

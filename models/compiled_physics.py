@@ -21,11 +21,14 @@ from numba import njit
 from cosim.errors import StepError
 from models.biped_forces import (
     C_FORCES,
+    C_INPUTS,
     C_SPLIT,
     N_COORDINATES,
     N_MOTORS,
     Q_MOTORS,
+    condition_inputs,
     evaluate_with,
+    fill_signals,
     kernel_cache_dir,
     leg_trig,
     leg_trig_of,
@@ -212,6 +215,28 @@ def rk44(y: np.ndarray, ctx: np.ndarray, d: np.ndarray, h: float, n: int,
     return True
 
 
+@njit(cache=True, error_model="numpy")
+def rk44_through(y: np.ndarray, ctx: np.ndarray, d: np.ndarray, h: float, n: int,
+                 raw: np.ndarray, high: float, scale: float, picks: np.ndarray,
+                 acc: np.ndarray, work: np.ndarray, signals: np.ndarray,
+                 out: np.ndarray) -> int:
+    """:func:`rk44` over one communication step (n steps of h) per row of ``raw``: the row's
+    inputs conditioned as :func:`condition_inputs` does, then the signals at ``picks`` into
+    that row of ``out``. Returns the number of steps done, fewer than the rows if the state
+    became non-finite."""
+    m = y.shape[0] // 2
+    for k in range(raw.shape[0]):
+        for j in range(N_MOTORS):
+            ctx[C_INPUTS + j] = raw[k, j]
+        condition_inputs(ctx[C_INPUTS:C_INPUTS + N_MOTORS], high, scale)
+        if not rk44(y, ctx, d, h, n, acc, work):
+            return k
+        fill_signals(y[:m], y[m:], acc, ctx, signals)
+        for i in range(picks.shape[0]):
+            out[k, i] = signals[picks[i]]
+    return raw.shape[0]
+
+
 numba.config.CACHE_DIR = _CACHE_DIR_OUTSIDE
 
 
@@ -230,6 +255,21 @@ class CompiledPhysics(PlantPhysics):
         if not rk44(self._y, self._ctx, self._inertia, step / n, n, self._acc, self._scratch):
             raise StepError("the state became non-finite", unit="physics", time=self.time)
         self.time += step
+
+    def advance_through(self, raw: np.ndarray, step: float, high: float, scale: float,
+                        picks: np.ndarray) -> np.ndarray:
+        """:meth:`PlantPhysics.advance_through` in one compiled call."""
+        n = self.steps_for(step)
+        out = np.empty((raw.shape[0], picks.shape[0]))
+        done = rk44_through(self._y, self._ctx, self._inertia, step / n, n,
+                            np.ascontiguousarray(raw, dtype=float), high, scale,
+                            np.ascontiguousarray(picks, dtype=np.int64), self._acc,
+                            self._scratch, self._signals, out)
+        for _ in range(done):  # as many additions as the step-by-step route makes
+            self.time += step
+        if done < raw.shape[0]:
+            raise StepError("the state became non-finite", unit="physics", time=self.time)
+        return out
 
     def _write_state(self, q: np.ndarray, qd: np.ndarray) -> None:
         self._y[:N_COORDINATES] = q

@@ -147,6 +147,18 @@ class PlantPhysics(ABC):
         self._u[:] = values
         condition_inputs(self._u, high, scale)
 
+    def advance_through(self, raw: np.ndarray, step: float, high: float, scale: float,
+                        picks: np.ndarray) -> np.ndarray:
+        """One communication step of ``step`` (s) per row of ``raw`` (steps, 6), each row taken
+        as :meth:`set_raw_inputs` takes it; the signals at ``picks`` after every step
+        (steps, len(picks)). The same numbers as those calls made one by one."""
+        out = np.empty((raw.shape[0], picks.shape[0]))
+        for k in range(raw.shape[0]):
+            self.set_raw_inputs(raw[k], high, scale)
+            self.advance(step)
+            out[k] = self.signals()[picks]
+        return out
+
     def steps_for(self, step: float) -> int:
         """Number n of equal integration steps for a communication step: step / n <= the
         internal step (a step a hair above a whole multiple, 1e-9 relative, is not split)."""

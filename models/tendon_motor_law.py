@@ -35,6 +35,15 @@ from numba import njit
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def smooth_sign(x: float) -> float:
+    """tanh(x), the smooth sign of the regularised friction and gear switches, from one exp:
+    libm's tanh costs about 2.3x as much and these run ~17 times per force evaluation; the two
+    agree within 3e-16 absolute (tests/models/test_tendon_motor_law.py)."""
+    t = math.exp(-2.0 * abs(x))
+    return math.copysign((1.0 - t) / (1.0 + t), x)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def tendon_tension(stretch: float, rate: float, k: float, c: float) -> float:
     """Slack-able tendon: k s + c ds while stretched, clipped at zero; never pushes (N)."""
     if stretch <= 0.0:
@@ -56,7 +65,7 @@ def gear_gain(tau_m: float, motor_omega: float, eta_f: float, eta_b: float,
     """Output torque per N tau_m: eta_f driving, 1/eta_b back-driven, switched smoothly on the
     sign of the motor's power over ``switch_power`` (W)."""
     back = 1.0 / eta_b
-    return 0.5 * (eta_f + back) - 0.5 * (back - eta_f) * math.tanh(
+    return 0.5 * (eta_f + back) - 0.5 * (back - eta_f) * smooth_sign(
         tau_m * motor_omega / switch_power)
 
 
@@ -106,6 +115,6 @@ def tendon_motor(voltage: float, theta: float, omega: float, excursion: float, r
     current = current_state if has_inductance else drive / res
     dcurrent = (drive - res * current) / ind if has_inductance else 0.0
     tension = tendon_tension(rs * theta - excursion - slack, rs * omega - rate, k, c)
-    tau_m = kt * current - kt * i0 * math.tanh(motor_omega / wf) - bv * motor_omega
+    tau_m = kt * current - kt * i0 * smooth_sign(motor_omega / wf) - bv * motor_omega
     gain = gear_gain(tau_m, motor_omega, eta_f, eta_b, switch_power)
     return gain * n * tau_m + stick - rs * tension, dcurrent, tension, current

@@ -2,12 +2,12 @@
 
 ``experiments.protocol.run_babbling`` couples a ``BabblingUnit`` to the plant through a
 Gauss-Seidel master and records every control step. Here the same plant unit (built by
-``protocol.make_plant``) is stepped directly through its unit interface: the babbler's hold
-streams give the PWM (over the step ``[t, t + h]`` the plant receives the PWM at ``t + h``, as
-under Gauss-Seidel, where the babbler steps first), and only the columns the calibration
-metrics read are kept. tests/experiments/calibration/test_babble.py checks that the columns
-equal ``run_babbling``'s sample for sample; the master's transfers, the babbler unit and the
-recorder cost about as much as the plant's compiled integrator, which this saves.
+``protocol.make_plant``) runs the babbler's PWM schedule open loop (``run_open_loop``: over the
+step ``[t, t + h]`` the plant receives the PWM at ``t + h``, as under Gauss-Seidel, where the
+babbler steps first), and only the columns the calibration metrics read are kept.
+tests/experiments/calibration/test_babble.py checks that the columns equal ``run_babbling``'s
+sample for sample; the master's transfers, the babbler unit, the recorder and the per-step
+unit calls cost about as much as the plant's compiled integrator, which this saves.
 """
 
 from __future__ import annotations
@@ -51,17 +51,13 @@ def babble(cfg: ExperimentConfig, params: ParameterSet, kind: str, seed: int,
     plant = make_plant(cfg, params)
     plant.set("hip_height", cfg.babbling.hip_height_m)
     inputs = [plant.vr(f"pwm_{leg}{m}") for leg in LEGS for m in (1, 2, 3)]
-    outputs = [plant.vr(name) for name in COLUMNS]
     plant.enter_initialization_mode(0.0)
     plant.set_real(inputs, pwm_at_start(cfg, kind, seed))
     plant.exit_initialization_mode()
-    rows = np.empty((steps + 1, len(outputs)))
-    rows[0] = plant.get_real(outputs)
+    rows = np.empty((steps + 1, len(COLUMNS)))
+    rows[0] = plant.get_real([plant.vr(name) for name in COLUMNS])
     try:
-        for k in range(steps):
-            plant.set_real(inputs, pwm[k].tolist())
-            plant.do_step(k * dt, dt)
-            rows[k + 1] = plant.get_real(outputs)
+        rows[1:] = plant.run_open_loop(pwm, dt, COLUMNS)
     finally:
         plant.terminate()
     out = {"time": np.arange(steps + 1) * dt}

@@ -7,12 +7,12 @@ import math
 import numpy as np
 import pytest
 
-from cosim.errors import InputError
+from cosim.errors import InputError, LifecycleError
 from cosim.parameters import load_parameters
-from models import PAPER_BIPED, BipedPlant
+from models import PAPER_BIPED, PAPER_BIPED_PRIOR, BipedPlant
 from models.biped import MOTORS
 from models.biped_params import load_biped_parameters
-from tests.models.plant_runs import drive, random_pwm, started
+from tests.models.plant_runs import STEP, drive, random_pwm, started
 from tests.unit_contract import check_unit_contract
 
 ANGLES = ["q_hip_l", "q_knee_l", "q_hip_r", "q_knee_r"]
@@ -170,3 +170,50 @@ def test_feet_below_the_ground_at_the_start_pose_carry_the_carriage_instead_of_l
     out = drive(plant, np.zeros((200, 6)), ["hip_z", "contact_fn_l"])
     assert np.max(out["hip_z"]) < z0 + 1e-3
     assert out["contact_fn_l"][-1] == pytest.approx(plant.get("contact_fn_r"), rel=0.05)
+
+
+OPEN_LOOP_OUTPUTS = ("q_hip_l", "q_knee_r", "foot_hz_l", "tension_r3", "contact_fn_l", "hip_z")
+
+
+@pytest.mark.parametrize("backend", ["compiled", "exudyn"])
+def test_run_open_loop_gives_the_step_by_step_outputs_bit_for_bit(backend):
+    pwm = random_pwm(np.random.default_rng(4), 0.6, hold=0.05)
+    stepped = drive(started(backend=backend, hip_height=0.40), pwm, OPEN_LOOP_OUTPUTS)
+    plant = started(backend=backend, hip_height=0.40)
+    got = plant.run_open_loop(pwm, STEP, OPEN_LOOP_OUTPUTS)
+    for i, name in enumerate(OPEN_LOOP_OUTPUTS):
+        assert np.array_equal(got[:, i], stepped[name]), name
+    assert plant.time == pytest.approx(len(pwm) * STEP, rel=1e-12)
+    assert plant.get_real([plant.vr("pwm_r3")]) == [pwm[-1, 5]]
+
+
+def test_run_open_loop_then_do_step_continues_like_the_step_by_step_run():
+    pwm = random_pwm(np.random.default_rng(5), 0.4, hold=0.05)
+    stepped = drive(started(), pwm, ["q_knee_l"])
+    plant = started()
+    plant.run_open_loop(pwm[:40], STEP, ["q_knee_l"])
+    rest = drive(plant, pwm[40:], ["q_knee_l"])
+    assert np.array_equal(rest["q_knee_l"], stepped["q_knee_l"][40:])
+
+
+def test_run_open_loop_refuses_a_schedule_of_the_wrong_width():
+    with pytest.raises(InputError, match=r"inputs must be \(steps, 6\), got \(10, 5\)"):
+        started().run_open_loop(np.zeros((10, 5)), STEP, ["q_hip_l"])
+
+
+def test_run_open_loop_refuses_a_non_finite_row_naming_it():
+    pwm = np.zeros((10, 6))
+    pwm[7, 2] = np.nan
+    with pytest.raises(InputError, match="row 7 is not finite"):
+        started().run_open_loop(pwm, STEP, ["q_hip_l"])
+
+
+def test_run_open_loop_refuses_an_unknown_output_naming_it():
+    with pytest.raises(InputError, match="no output named 'q_ankle_l'"):
+        started().run_open_loop(np.zeros((3, 6)), STEP, ["q_ankle_l"])
+
+
+def test_run_open_loop_before_initialisation_is_a_lifecycle_error():
+    plant = BipedPlant("plant", params=PAPER_BIPED_PRIOR)
+    with pytest.raises(LifecycleError, match="run_open_loop"):
+        plant.run_open_loop(np.zeros((3, 6)), STEP, ["q_hip_l"])

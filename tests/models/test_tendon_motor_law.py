@@ -3,12 +3,14 @@ efficiency by power direction, the driver's decay mode at PWM off, the elasto-pl
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from models import PAPER_BIPED_PRIOR, load_biped_parameters
 from models.tendon_motor_law import (
     gear_gain,
     moved_anchor,
+    smooth_sign,
     stick_friction,
     tendon_motor,
     winding_drive,
@@ -78,3 +80,10 @@ def test_stick_holds_below_the_breakaway_and_slides_at_it():
     assert moved_anchor(1.0, 0.0, limit, k, False) == pytest.approx(1.0 - limit / k)
     assert moved_anchor(1e-5, 0.0, limit, k, False) == 0.0
     assert moved_anchor(0.3, 0.0, limit, k, True) == 0.3
+
+
+def test_smooth_sign_is_tanh_within_3e_16_and_saturates_without_overflow():
+    x = np.concatenate([np.linspace(-40.0, 40.0, 200_001), [-1e300, -1e-300, 0.0, 1e-300, 1e300]])
+    got = np.array([smooth_sign(v) for v in x])
+    assert np.max(np.abs(got - np.tanh(x))) <= 3e-16
+    assert smooth_sign(1e300) == 1.0 and smooth_sign(-1e300) == -1.0
