@@ -85,6 +85,7 @@ class _File(_Model):
     experiment: str = "paper"
     parameter_file: str | None = None
     seeds: tuple[int, ...] = (0, 1, 2, 3)
+    validation_seeds: tuple[int, ...] = ()
     duration_s: float = Field(120.0, gt=0.0, le=3600.0)
     optimiser: OptimiserConfig = Field(default_factory=OptimiserConfig)
     profile: ProfileConfig = Field(default_factory=ProfileConfig)
@@ -150,6 +151,9 @@ class Calibration:
     profile: ProfileConfig
     parameters: tuple[Parameter, ...]
     targets: tuple[Target, ...]
+    validation_seeds: tuple[int, ...] = ()
+    """Held-out babbler seeds: the calibrated candidate is babbled on them once the search
+    ends, and the report sets what they give beside what the search seeds gave."""
 
     @property
     def kinds(self) -> tuple[str, ...]:
@@ -207,13 +211,27 @@ def load_calibration(path: str | Path, check_plant: bool = True) -> Calibration:
     if not f.seeds or len(set(f.seeds)) != len(f.seeds) or min(f.seeds) < 0:
         raise CalibrationFileError(f"{path}: key 'seeds': needs distinct seeds >= 0, "
                                    f"got {list(f.seeds)}")
+    _check_validation_seeds(f.validation_seeds, f.seeds, path)
     params = tuple(_parameter(key, entry, leaves, parameter_path, path)
                    for key, entry in f.parameters.items())
     targets = tuple(_target(name, entry, path) for name, entry in f.targets.items())
     if check_plant:
         _check_plant_accepts(params, parameter_path, path)
     return Calibration(path, f.name, f.description, experiment, parameter_path, f.seeds,
-                       f.duration_s, f.optimiser, f.profile, params, targets)
+                       f.duration_s, f.optimiser, f.profile, params, targets,
+                       f.validation_seeds)
+
+
+def _check_validation_seeds(validation: tuple[int, ...], seeds: tuple[int, ...],
+                            path: Path) -> None:
+    """Held-out seeds are distinct, >= 0 and none of the search seeds."""
+    if len(set(validation)) != len(validation) or (validation and min(validation) < 0):
+        raise CalibrationFileError(f"{path}: key 'validation_seeds': needs distinct seeds >= 0, "
+                                   f"got {list(validation)}")
+    shared = sorted(set(validation) & set(seeds))
+    if shared:
+        raise CalibrationFileError(f"{path}: key 'validation_seeds': {shared} are search seeds "
+                                   "too; held-out seeds must differ from 'seeds'")
 
 
 def resolve_calibration_path(name: str | Path) -> Path:

@@ -2,8 +2,8 @@
 
 Sections: the run (what, how many evaluations, where they ran), convergence (objective per
 evaluation and best so far), targets against what the best candidate achieves (seed means and
-seed spread), identifiability (curvature and profile sds, correlations, the verdict per
-parameter) and the profiles themselves.
+seed spread), the same on held-out seeds when the file names them, identifiability (curvature
+and profile sds, correlations, the verdict per parameter) and the profiles themselves.
 """
 
 from __future__ import annotations
@@ -16,10 +16,11 @@ from experiments.calibration.config import Calibration
 from experiments.calibration.identifiability import PINNED_SD, Identifiability, birge_delta
 from experiments.calibration.objective import FAILED_OBJECTIVE, achieved, seed_means
 from experiments.calibration.optimise import CalibrationRun
+from experiments.calibration.validation import HeldOut
 
 
 def write_report(cal: Calibration, run: CalibrationRun, ident: Identifiability, out: Path,
-                 parameter_file: Path) -> Path:
+                 parameter_file: Path, validation: HeldOut | None = None) -> Path:
     """Write ``out/report.md`` and its figures; returns the report's path."""
     import matplotlib
 
@@ -30,7 +31,8 @@ def write_report(cal: Calibration, run: CalibrationRun, ident: Identifiability, 
         "profiles": _profiles(cal, run, out / "profiles.png"),
     }
     text = "\n".join([*_header(cal, run, parameter_file), *_convergence_text(run, figures),
-                      *_targets_text(cal, run, figures), *_ident_text(cal, ident, figures)])
+                      *_targets_text(cal, run, figures), *_held_out_text(cal, run, validation),
+                      *_ident_text(cal, ident, figures)])
     path = out / "report.md"
     path.write_text(text + "\n", encoding="utf-8")
     return path
@@ -91,6 +93,30 @@ def _targets_text(cal: Calibration, run: CalibrationRun, figures: dict[str, str]
         f"{k}: any {m['stop_any']:.3f}, hip {m['stop_hip']:.3f}, knee {m['stop_knee']:.3f}"
         for k, m in means.items()), ""]
     return rows
+
+
+def _held_out_text(cal: Calibration, run: CalibrationRun, validation: HeldOut | None
+                   ) -> list[str]:
+    """Targets on the search seeds beside the held-out seeds, for the calibrated candidate."""
+    if validation is None:
+        return []
+    seeds = ", ".join(map(str, validation.seeds))
+    rows = ["## Held-out seeds", ""]
+    if validation.error:
+        return rows + [f"The calibrated candidate failed on held-out seeds {seeds}: "
+                       f"{validation.error}", ""]
+    search = seed_means(run.optimum.evaluation.metrics)
+    held = seed_means(validation.metrics)
+    rows += [f"The calibrated candidate babbled on seeds {seeds}, which the search never saw: "
+             f"objective {validation.objective:.4g} there against "
+             f"{run.optimum.objective:.4g} on the search seeds.", "",
+             "| target | value | search seeds (mean) | held-out seeds (mean) | held-out seed sd |",
+             "| --- | --- | --- | --- | --- |"]
+    for t in cal.targets:
+        value = f"> {t.margin:g}" if t.metric == "ordering" else f"{t.value:.3g}"
+        rows.append(f"| {t.name} | {value} | {achieved(t, search):.3f} | "
+                    f"{achieved(t, held):.3f} | {_seed_sd(t, validation.metrics)} |")
+    return rows + [""]
 
 
 def _seed_sd(target, metrics) -> str:

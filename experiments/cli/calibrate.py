@@ -13,10 +13,14 @@ from __future__ import annotations
 import signal
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
 from experiments.calibration.config import Calibration
+
+if TYPE_CHECKING:
+    from experiments.calibration.validation import HeldOut
 
 EXIT_BAD_CALIBRATION = 2
 
@@ -66,12 +70,14 @@ def _run(cal: Calibration, out: Path, workers: int, dask_address: str | None,
     from experiments.calibration.pool import JobPool
     from experiments.calibration.report import write_report
     from experiments.calibration.store import EvaluationStore
+    from experiments.calibration.validation import held_out
 
     store = EvaluationStore(out)
     try:
         store.set_meta(f"calibration:{cal.file_sha256()}", cal.path.read_text(encoding="utf-8"))
         with JobPool(workers, dask_address) as pool:
             run = run_calibration(cal, store, pool, show_progress=progress)
+            validation = held_out(cal, run.optimum.u, pool)
     finally:
         store.close()
     ident = identifiability(cal, run)
@@ -83,15 +89,24 @@ def _run(cal: Calibration, out: Path, workers: int, dask_address: str | None,
     param_out = write_calibrated(cal.parameter_path,
                                  out / f"{cal.parameter_path.stem}_calibrated.toml",
                                  values, sources)
-    report = write_report(cal, run, ident, out, param_out)
+    report = write_report(cal, run, ident, out, param_out, validation)
     failed = sum(s.evaluation.status == "failed" for s in run.scored)
     lines = [f"best objective {best.objective:.4g} after {len(run.scored)} evaluations "
              f"({run.ran} run now, {run.reused} re-used; {failed} failed)"]
     lines += [f"  {s.key} = {values[s.key]:.4g} +- "
               f"{'?' if s.sd_value is None else f'{s.sd_value:.2g}'} ({s.verdict})"
               for s in ident.parameters]
+    if validation is not None:
+        lines.append(_held_out_line(validation))
     lines += [f"parameter file: {param_out.resolve()}", f"report: {report.resolve()}"]
     return lines
+
+
+def _held_out_line(validation: HeldOut) -> str:
+    seeds = ", ".join(map(str, validation.seeds))
+    if validation.error:
+        return f"held-out seeds {seeds}: a babble failed: {validation.error}"
+    return f"held-out seeds {seeds}: objective {validation.objective:.4g} (see the report)"
 
 
 def _interrupt(signum: int, frame: object) -> None:

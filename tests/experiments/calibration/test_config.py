@@ -58,7 +58,7 @@ def test_log_scale_maps_the_unit_interval_geometrically(tmp_path):
     assert p.value(0.5) == pytest.approx(20.0) and p.normalised(20.0) == pytest.approx(0.5)
 
 
-def test_evaluation_hash_ignores_targets_and_optimiser_but_not_seeds(tmp_path):
+def test_evaluation_hash_ignores_targets_optimiser_and_held_out_seeds_but_not_seeds(tmp_path):
     base = '[parameters]\n"gearhead.efficiency" = { bounds = [0.5, 0.9] }\n'
     a = load_calibration(write_calibration(tmp_path, base + GOOD_TARGETS, "a.toml"))
     b = load_calibration(write_calibration(
@@ -67,6 +67,9 @@ def test_evaluation_hash_ignores_targets_and_optimiser_but_not_seeds(tmp_path):
     c = load_calibration(write_calibration(tmp_path, "seeds = [5]\n" + base + GOOD_TARGETS,
                                            "c.toml"))
     assert a.evaluation_hash() == b.evaluation_hash() != c.evaluation_hash()
+    d = load_calibration(write_calibration(tmp_path, "validation_seeds = [7]\n" + base
+                                           + GOOD_TARGETS, "d.toml"))
+    assert d.validation_seeds == (7,) and d.evaluation_hash() == a.evaluation_hash()
 
 
 @pytest.mark.parametrize(("body", "message"), [
@@ -94,6 +97,11 @@ def test_evaluation_hash_ignores_targets_and_optimiser_but_not_seeds(tmp_path):
     ('seeds = [1, 1]\n[parameters]\n"gearhead.efficiency" = { bounds = [0.5, 0.9] }\n'
      + GOOD_TARGETS, "key 'seeds': needs distinct seeds"),
     (GOOD_TARGETS, "key 'parameters': missing (required)"),
+    ('seeds = [0, 1]\nvalidation_seeds = [1, 2]\n[parameters]\n"gearhead.efficiency" = '
+     '{ bounds = [0.5, 0.9] }\n' + GOOD_TARGETS,
+     "key 'validation_seeds': [1] are search seeds too"),
+    ('validation_seeds = [4, 4]\n[parameters]\n"gearhead.efficiency" = { bounds = [0.5, 0.9] }\n'
+     + GOOD_TARGETS, "key 'validation_seeds': needs distinct seeds >= 0"),
     ('[parameters]\n"gearhead.efficiency" = { bounds = [0.5, 1.2] }\n' + GOOD_TARGETS,
      "key 'parameters.gearhead.efficiency': bound 1.2 is refused by the plant"),
 ])

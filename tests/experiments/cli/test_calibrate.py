@@ -80,6 +80,23 @@ def test_a_run_writes_parameter_file_and_report_and_resumes_from_its_store(tmp_p
 
 
 @pytest.mark.slow
+def test_held_out_seeds_are_babbled_once_and_reported_beside_the_search_seeds(tmp_path):
+    path = write_calibration(tmp_path, "validation_seeds = [3, 4]\n" + TINY)
+    out = tmp_path / "out"
+    result = invoke(str(path), "--out", str(out), "--workers", "0", "--no-progress")
+    assert result.exit_code == 0, result.output
+    assert "(8 run now, 0 re-used; 0 failed)" in result.output  # held-out babbles not stored
+    line = next(x for x in result.output.splitlines() if x.startswith("held-out seeds 3, 4:"))
+    assert "objective" in line
+    report = (out / "report.md").read_text()
+    section = report[report.index("## Held-out seeds"):report.index("## Identifiability")]
+    assert "seeds 3, 4, which the search never saw" in section
+    rows = [r for r in section.splitlines() if r.startswith("| spread.naive.l |")]
+    search, held = (float(c) for c in rows[0].split("|")[3:5])
+    assert 0.0 <= search <= 1.0 and 0.0 <= held <= 1.0 and search != held
+
+
+@pytest.mark.slow
 def test_dask_and_in_process_evaluations_are_identical(tmp_path):
     from distributed import LocalCluster
 
