@@ -1,7 +1,8 @@
 """The report of one run: PNG figures and one self-contained HTML page (images inlined base64).
 
 ``write_report(RUN_DIR)`` -> ``RUN_DIR/report/index.html`` beside ``RUN_DIR/report/*.png``: the
-reference check's verdict (trials repeated on the other plant backend), the paper's Figures 5-7
+reference check's verdict (trials repeated on the other plant backend), the paper's claims each
+judged on this run (:mod:`experiments.claims`), the paper's Figures 5-7
 for one example trial (the first seed run with both babbling types), success rates with Wilson
 95 % intervals, successes made by stepping, speeds, spreads, a table of this run beside the
 paper's numbers, DFA tests, tracking errors, failed trials, and for sweep configs a success-rate
@@ -25,7 +26,7 @@ import numpy as np
 from tqdm import tqdm
 
 from cosim.parameters import load_parameters
-from experiments import figures, paper_reference
+from experiments import claims, figures, paper_reference
 from experiments.metrics.statistics import Interval, mean_interval
 from experiments.reference_check import ReferenceCheck
 from experiments.store import ResultStore, TrialRow
@@ -104,6 +105,7 @@ class _Sections:
             ("summary", self._header),
             ("reference check", self._reference_check),
             ("comparison with the paper", self._headline_table),
+            ("the paper's claims", self._claims),
             ("example figures", self._example_figures),
         ]
         for point, groups in _by_sweep_point(self.s.groups):
@@ -182,6 +184,18 @@ class _Sections:
             self.parts.append(_comparison_table(groups, self._rows()))
             table = markdown_table(COMPARISON_HEAD, comparison_rows(groups, self._rows()))
             self.markdown.append(f"## This run beside the paper{label}\n\n{table}")
+
+    def _claims(self) -> None:
+        for point, results in claims.evaluate_claims(self.s):
+            label = f" ({_kv(point)})" if point else ""
+            rows = claims.claim_rows(results)
+            self.parts.append(f"<h2>The paper's claims on this run{html.escape(label)}</h2>")
+            self.parts.append(_html_table(claims.CLAIMS_HEAD, rows)
+                              + f"<p class='note'>{html.escape(claims.CLAIMS_NOTE)}</p>")
+            table = markdown_table(claims.CLAIMS_HEAD, rows)
+            self.markdown.append(
+                f"## The paper's claims on this run{label}\n\n{table}\n\n{claims.CLAIMS_NOTE}"
+            )
 
     def _example_figures(self) -> None:
         if not self.example:

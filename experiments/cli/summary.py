@@ -12,6 +12,9 @@ sweep point and condition, no interval).
   (see :data:`CSV_COLUMNS`); an undefined number is an empty cell; the bound's rows have
   ``babbling`` = ``perfect map`` (one row per condition and sweep point).
 - ``json``: :func:`experiments.summary.summary_document`, keys documented there, SI units.
+
+``--claims``: instead, the paper's claims judged on the run (:mod:`experiments.claims`): a table,
+CSV of the same cells, or :func:`experiments.claims.claims_document` as JSON.
 """
 
 from __future__ import annotations
@@ -40,17 +43,50 @@ CSV_COLUMNS = (
 @click.option("--format", "fmt", type=click.Choice(["table", "csv", "json"]), default="table",
               show_default=True, help="table: as the report shows it; csv: one row per "
               "condition, SI units; json: every number, stable keys, SI units.")
-def summary(run_dir: Path, fmt: str) -> None:
+@click.option("--claims", "show_claims", is_flag=True,
+              help="Print the paper's claims judged on the run (holds / does not hold / "
+              "undecided, 95 % intervals) instead of the per-condition results.")
+def summary(run_dir: Path, fmt: str, show_claims: bool) -> None:
     """Print RUN_DIR's per-condition results and the comparison with the paper."""
     from experiments.summary import summarise_run, summary_document
 
     run = summarise_run(run_dir)
-    if fmt == "json":
+    if show_claims:
+        click.echo(_claims(run, fmt), nl=fmt != "csv")
+    elif fmt == "json":
         click.echo(json.dumps(summary_document(run), indent=2, allow_nan=False))
     elif fmt == "csv":
         click.echo(_csv(summary_document(run)), nl=False)
     else:
         click.echo(_text(run))
+
+
+def _claims(run: Any, fmt: str) -> str:
+    from experiments.claims import (
+        CLAIMS_HEAD,
+        CLAIMS_NOTE,
+        claim_rows,
+        claims_document,
+        evaluate_claims,
+    )
+
+    evaluated = evaluate_claims(run)
+    if fmt == "json":
+        return json.dumps(claims_document(evaluated), indent=2, allow_nan=False)
+    if fmt == "csv":
+        buffer = io.StringIO()
+        writer = csv.writer(buffer, lineterminator="\n")
+        writer.writerow(["sweep", *CLAIMS_HEAD])
+        for point, results in evaluated:
+            sweep = ", ".join(f"{k} = {v}" for k, v in sorted(point.items()))
+            writer.writerows([sweep, *row] for row in claim_rows(results))
+        return buffer.getvalue()
+    out = []
+    for point, results in evaluated:
+        label = f" at {', '.join(f'{k} = {v}' for k, v in sorted(point.items()))}" if point else ""
+        out += [f"The paper's claims on this run{label}:",
+                _table(list(CLAIMS_HEAD), claim_rows(results)), ""]
+    return "\n".join([*out, CLAIMS_NOTE])
 
 
 def _csv(doc: dict[str, Any]) -> str:

@@ -22,7 +22,9 @@ from experiments.metrics.statistics import (
     Interval,
     TestResult,
     compare_samples,
+    difference_interval,
     mean_interval,
+    rate_difference_interval,
     wilson_interval,
 )
 from experiments.metrics.success import SUCCESS_DISTANCE_M, WalkingOutcome, walking_outcome
@@ -47,6 +49,7 @@ __all__ = [
     "compare_samples",
     "dfa",
     "dfa_alpha",
+    "difference_interval",
     "foot_hip_distance",
     "foot_rms_error",
     "gait_summary",
@@ -55,6 +58,7 @@ __all__ = [
     "log_spaced_window_sizes",
     "mean_interval",
     "path_deviation_rms",
+    "rate_difference_interval",
     "spread",
     "spread_per_leg",
     "visited_pixels",

@@ -3,6 +3,9 @@
 - success rates: Wilson score interval (good at small n and at 0 % or 100 %, where the normal
   approximation collapses to a zero-width interval);
 - means (speeds, spreads, alphas): Student t interval, or a seeded percentile bootstrap;
+- differences: of two success rates, Newcombe's hybrid score interval (built from the two Wilson
+  intervals, so it too stays sensible at 0 % and 100 %); of two independent means, Welch's t
+  interval (unequal variances);
 - DFA alpha between two conditions: the paper reports p ~ 0.03 and p ~ 0.22 without naming its
   test; we use Welch's two-sample t-test by default (unequal variances; the paper notes different
   variances) and offer Student, paired t and Mann-Whitney U for comparison.
@@ -103,6 +106,44 @@ def mean_interval(
         low, high = np.quantile(resampled, [tail, 1.0 - tail])
         return _clipped(Interval(mean, float(low), float(high), confidence, len(x)), bounds)
     raise MetricInputError(f"mean_interval: method must be 't' or 'bootstrap', got {method!r}")
+
+
+def rate_difference_interval(
+    successes_a: int, trials_a: int, successes_b: int, trials_b: int, confidence: float = 0.95
+) -> Interval:
+    """Interval of the difference of two success rates ``a - b`` (Newcombe 1998, method 10).
+
+    ``n`` of the result is ``trials_a + trials_b``.
+    """
+    a = wilson_interval(successes_a, trials_a, confidence)
+    b = wilson_interval(successes_b, trials_b, confidence)
+    d = a.estimate - b.estimate
+    low = d - math.hypot(a.estimate - a.low, b.high - b.estimate)
+    high = d + math.hypot(a.high - a.estimate, b.estimate - b.low)
+    return Interval(d, max(-1.0, low), min(1.0, high), confidence, trials_a + trials_b)
+
+
+def difference_interval(a: object, b: object, confidence: float = 0.95) -> Interval:
+    """Welch t interval of the difference of two independent means ``mean(a) - mean(b)``.
+
+    Fewer than two values in either sample gives the difference with NaN bounds (no variance to
+    estimate); ``n`` of the result is ``len(a) + len(b)``.
+    """
+    stats = _scipy_stats()
+    _check_confidence(confidence)
+    x = finite_series("sample a", a, min_length=1)
+    y = finite_series("sample b", b, min_length=1)
+    d = float(x.mean() - y.mean())
+    n = len(x) + len(y)
+    if len(x) < 2 or len(y) < 2:
+        return Interval(d, math.nan, math.nan, confidence, n)
+    va, vb = x.var(ddof=1) / len(x), y.var(ddof=1) / len(y)
+    se = math.sqrt(va + vb)
+    if se == 0.0:
+        return Interval(d, d, d, confidence, n)
+    df = (va + vb) ** 2 / (va**2 / (len(x) - 1) + vb**2 / (len(y) - 1))
+    half = float(stats.t.ppf(0.5 + confidence / 2.0, df)) * se
+    return Interval(d, d - half, d + half, confidence, n)
 
 
 def compare_samples(

@@ -9,7 +9,13 @@ import pytest
 from scipy import stats
 
 from experiments.errors import MetricInputError
-from experiments.metrics.statistics import compare_samples, mean_interval, wilson_interval
+from experiments.metrics.statistics import (
+    compare_samples,
+    difference_interval,
+    mean_interval,
+    rate_difference_interval,
+    wilson_interval,
+)
 
 
 def test_wilson_interval_of_three_in_four_matches_hand_numbers():
@@ -87,3 +93,35 @@ def test_mean_interval_is_clipped_to_the_quantitys_range():
     interval = mean_interval([0.0, 0.01], bounds=(0.0, 1.0))
     assert interval.low == 0.0 and interval.estimate == 0.005
     assert interval.high == pytest.approx(0.005 + stats.t.ppf(0.975, 1) * 0.005)
+
+
+def test_rate_difference_interval_matches_newcombes_published_examples():
+    # Newcombe (1998), Statistics in Medicine 17:873, Table II, method 10: 56/70 - 48/80 and
+    # 9/10 - 3/10.
+    a = rate_difference_interval(56, 70, 48, 80)
+    assert a.estimate == pytest.approx(0.2)
+    assert (a.low, a.high) == pytest.approx((0.0524, 0.3339), abs=5e-5)
+    b = rate_difference_interval(9, 10, 3, 10)
+    assert (b.low, b.high) == pytest.approx((0.1705, 0.8090), abs=5e-5)
+    assert b.n == 20
+
+
+def test_rate_difference_interval_of_all_against_none_excludes_zero_and_stays_in_range():
+    iv = rate_difference_interval(20, 20, 0, 20)
+    assert iv.estimate == 1.0
+    assert 0.0 < iv.low < iv.high <= 1.0
+
+
+def test_welch_difference_interval_matches_scipy():
+    rng = np.random.default_rng(3)
+    a, b = rng.normal(5.0, 1.0, 12), rng.normal(4.0, 2.0, 9)
+    iv = difference_interval(a, b)
+    ci = stats.ttest_ind(a, b, equal_var=False).confidence_interval(0.95)
+    assert iv.estimate == pytest.approx(a.mean() - b.mean())
+    assert (iv.low, iv.high) == pytest.approx((ci.low, ci.high))
+
+
+def test_welch_difference_interval_of_a_single_value_has_undefined_bounds():
+    iv = difference_interval([1.0], [0.2, 0.4])
+    assert iv.estimate == pytest.approx(0.7)
+    assert math.isnan(iv.low) and math.isnan(iv.high)
