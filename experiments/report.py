@@ -26,7 +26,7 @@ import numpy as np
 from tqdm import tqdm
 
 from cosim.parameters import load_parameters
-from experiments import claims, figures, paper_reference
+from experiments import claims, figures, paper_reference, trial_figure
 from experiments.metrics.statistics import Interval, mean_interval
 from experiments.reference_check import ReferenceCheck
 from experiments.store import ResultStore, TrialRow
@@ -113,6 +113,7 @@ class _Sections:
             steps.append((label, functools.partial(self._point_section, point, groups)))
         steps += [
             ("sweep figures", self._sweep_figures),
+            ("best and worst trials", self._trial_figures),
             ("animation", self._animation),
             ("failed trials", self._failures),
         ]
@@ -303,6 +304,30 @@ class _Sections:
             "trials; a walk is the condition's success distance, 40 cm in the paper), each with "
             "a 95 % t interval.</p>"
         )
+
+    def _trial_figures(self) -> None:
+        picks = trial_figure.pick_trials(self.s)
+        if not picks:
+            return
+        self.parts.append(
+            "<h2>Best and worst trial of each babbling type and condition</h2><p class='note'>"
+            "Best: the largest hip travel in the time limit (to 1 mm; ties: the smaller path "
+            "deviation); worst: the smallest. Joint angles against the desired ones, the six "
+            "motors' PWM and the feet's normal loads over the last seconds of the record, hip "
+            "travel over all of it.</p>"
+        )
+        distances = _success_distances(self.s.config)
+        for pick in picks:
+            series = self.store.load_series(pick.trial_id)
+            if not trial_figure.has_series(series, pick.condition_id):
+                continue
+            title = trial_figure.pick_title(
+                pick, self.s.condition_names.get(pick.condition_id, ""))
+            fig = trial_figure.trial_figure(
+                series, pick.condition_id, title, distances.get(pick.condition_id),
+                colour=trial_figure.colour_of(pick.babbling),
+            )
+            self._figure(trial_figure.file_name(pick, _slug(pick.sweep)), fig, title)
 
     def _animation(self) -> None:
         if not self.example or self.animation_s <= 0:
@@ -541,6 +566,12 @@ def _hip_heights(config: dict[str, Any]) -> dict[int, float]:
         if isinstance(c, dict) and "id" in c and "hip_height_m" in c:
             out[int(c["id"])] = float(c["hip_height_m"])
     return out
+
+
+def _success_distances(config: dict[str, Any]) -> dict[int, float]:
+    """Condition id -> success distance (m), from the run's config."""
+    return {int(c["id"]): float(c["success_distance_m"]) for c in config.get("conditions", ())
+            if isinstance(c, dict) and "id" in c and "success_distance_m" in c}
 
 
 def _joint_limits(config: dict[str, Any]) -> figures.JointLimits | None:

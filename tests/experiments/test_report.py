@@ -136,13 +136,47 @@ def test_report_of_the_same_run_is_reproduced_byte_for_byte(report, tiny_sweep_r
 def test_report_writes_its_tables_as_markdown_with_the_cells_of_the_page(report):
     import html
 
+    from experiments.claims import CLAIMS
+
     tables = (report.parent / "tables.md").read_text(encoding="utf-8")
     page = report.read_text(encoding="utf-8")
     assert tables.count("## This run beside the paper") == 2
     assert tables.count("## All trials") == 2
     rows = [ln for ln in tables.splitlines() if ln.startswith("| ") and "---" not in ln]
-    # heads + quantities, heads + kinds x conditions + the perfect-map bound's conditions
-    assert len(rows) == 2 * (1 + 8) + 2 * (1 + 6 + 3)
+    # heads + quantities, heads + claims, heads + kinds x conditions + the perfect-map bound's
+    # conditions
+    assert len(rows) == 2 * (1 + 8) + 2 * (1 + len(CLAIMS)) + 2 * (1 + 6 + 3)
     for row in rows:
         for cell in row.strip("| ").split(" | "):
             assert f">{html.escape(cell)}</t" in page, cell
+
+
+def test_report_judges_the_papers_claims_in_the_page_and_in_its_markdown(report):
+    from experiments.claims import CLAIMS
+
+    page = report.read_text(encoding="utf-8")
+    tables = (report.parent / "tables.md").read_text(encoding="utf-8")
+    assert page.count("The paper's claims on this run") == 2  # one table per stiffness
+    assert tables.count("## The paper's claims on this run") == 2
+    for claim in CLAIMS:
+        assert claim.statement in page and claim.statement in tables
+
+
+
+def test_report_draws_the_best_and_worst_trial_of_each_cell_from_its_series(
+    report, tiny_sweep_run
+):
+    from experiments.summary import summarise_run
+    from experiments.trial_figure import pick_trials
+
+    picks = pick_trials(summarise_run(tiny_sweep_run))
+    # one trial per babbling type and stiffness: one figure per cell, 2 x 2 x 3 conditions
+    assert len(picks) == 12 and {p.rank for p in picks} == {"only"}
+    names = sorted(p.name for p in report.parent.glob("trial_*.png"))
+    assert len(names) == len(picks)
+    page = report.read_text(encoding="utf-8")
+    for name in names:
+        assert (report.parent / name).read_bytes()[:8] == PNG_MAGIC
+        assert f"({name})</figcaption>" in page
+    for pick in picks:
+        assert f"only trial {pick.trial_id}" in page
