@@ -7,7 +7,10 @@ Model (sagittal plane, SI units; parameter keys of ``models/params/paper_biped.t
   angle ``theta_j`` of each motor j = l1 l2 l3 r1 r2 r3 (positive winds the tendon in).
 - Carriage: x slide with bearing friction ``F = -F_c tanh(dx / v_x) - b_x dx`` [carriage.*]; the z
   slide rests on the gantry support from below, ``F = max(0, -k_g z (1 - a_g dz))`` while ``z < 0``
-  and nothing above it (Hunt-Crossley, as the feet) [gantry.*], so the legs can lift the carriage.
+  (Hunt-Crossley, as the feet) [gantry.*], and above it feels nothing (``vertical_support =
+  "from_below"``: the legs can lift the carriage) or the same law mirrored, ``-max(0, k_g z (1 +
+  a_g dz))`` while ``z > 0`` (``"fixed"``: the hip is held at its height); a constant upward
+  ``gantry.unloading_force`` (a counterweight) acts on it in both.
 - Legs: thigh and shank as rigid links (mass, centre of mass, inertia [mass.*]) in an Exudyn
   kinematic tree; compliant joint stops beyond [joint_limits.*_min/_max]:
   ``tau = -max(0, k_l p (1 + a_l dp))`` with the penetration ``p = q - q_max > 0`` (mirrored at
@@ -97,6 +100,10 @@ UNIT_PARAMETERS: dict[str, tuple[str, str]] = {
     "pwm_max_voltage": ("pwm_max_voltage", "V"),
     "internal_step": ("internal_step", "s"),
 }
+FIXED_START_DEPTH_M = 1e-3
+"""Deepest start of a foot in the ground under a fixed support (the carriage cannot be lifted
+onto it): 1 mm is about twice the biped's weight on one foot at the default contact stiffness;
+deeper, the penalty contact's force at the start launches the leg."""
 START_ANGLES = ("start_q_hip_l", "start_q_knee_l", "start_q_hip_r", "start_q_knee_r")
 
 
@@ -187,7 +194,16 @@ class BipedPlant(PythonUnit):
 
     def _start_coordinates(self, params: BipedParameters) -> np.ndarray:
         angles = np.array([self[k] for k in START_ANGLES])
-        return pose_coordinates(params, angles.reshape(2, 2), _start_lift(params, angles),
+        lift = _start_lift(params, angles)
+        if params.vertical_support == "fixed":
+            if lift > FIXED_START_DEPTH_M:
+                raise InputError(
+                    f"gantry.vertical_support = 'fixed' holds the hip at hip_height = "
+                    f"{params.hip_height:g} m, where the start pose puts a foot {lift:.4g} m into "
+                    "the ground; start with the knees flexed (start_q_knee_*) or use "
+                    "'from_below'", unit=self.name, variable="hip_height", time=self.time)
+            lift = 0.0
+        return pose_coordinates(params, angles.reshape(2, 2), lift,
                                 taut_tendons=self.mode == "monolithic")
 
     def _do_step(self, current_time: float, step_size: float) -> None:

@@ -84,7 +84,7 @@ N_AUX = 34
 (P_L1, P_L2, P_RF, P_HMIN, P_HMAX, P_KMIN, P_KMAX, P_KLIM, P_DLIM, P_RS, P_R, P_KT, P_I0, P_BV,
  P_WF, P_K, P_C, P_SLACK, P_ETA, P_N, P_FCX, P_BX, P_VX, P_HH, P_KG, P_AG, P_GH, P_KC, P_AC, P_MU,
  P_KS, P_DS, P_ETAB, P_PSW, P_VF, P_BRAKE, P_TC, P_KB, P_DB, P_BH, P_BK, P_TAPER, P_KSPR,
- P_KPRE, P_MUW, P_VW, P_SIZE) = range(47)
+ P_KPRE, P_MUW, P_VW, P_FIXED, P_UNLOAD, P_SIZE) = range(49)
 
 
 def pack_parameters(p: BipedParameters) -> np.ndarray:
@@ -102,6 +102,8 @@ def pack_parameters(p: BipedParameters) -> np.ndarray:
     vec[P_FCX], vec[P_BX], vec[P_VX] = (p.carriage_friction_force, p.carriage_viscous_friction,
                                         p.carriage_friction_velocity)
     vec[P_HH], vec[P_KG], vec[P_AG] = p.hip_height, p.support_stiffness, p.support_dissipation
+    vec[P_FIXED] = 1.0 if p.vertical_support == "fixed" else 0.0
+    vec[P_UNLOAD] = p.unloading_force
     vec[P_GH], vec[P_KC], vec[P_AC] = (p.ground_height, p.contact_stiffness,
                                         p.contact_dissipation)
     vec[P_MU] = p.friction_coefficient
@@ -152,6 +154,18 @@ def _hunt_crossley(pen: float, dpen: float, k: float, a: float) -> float:
     fixed-step integrator at every touch-down) and is not the physics of a ball meeting a floor."""
     f = k * pen * (1.0 + a * dpen)
     return f if f > 0.0 else 0.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _support_force(z: float, dz: float, k: float, a: float, fixed: float) -> float:
+    """Vertical force of the gantry support on the carriage at z (m) above hip height, rising
+    at dz (m/s): Hunt-Crossley from below while z < 0; above, nothing (``fixed`` 0: the legs can
+    lift the carriage) or the same law mirrored (``fixed`` 1: the hip is held at its height)."""
+    if z < 0.0:
+        return _hunt_crossley(-z, -dz, k, a)
+    if fixed > 0.5 and z > 0.0:
+        return -_hunt_crossley(z, dz, k, a)
+    return 0.0
 
 
 # layout of the context vector: one array so that a call from Python pays for two arguments only
@@ -209,8 +223,8 @@ def evaluate_with(y: np.ndarray, ctx: np.ndarray, trig: tuple) -> None:
         ctx[fo + i] = 0.0
     xd, zc, zd = y[n + Q_X], y[Q_Z], y[n + Q_Z]
     ctx[fo + Q_X] = -ctx[pp + P_FCX] * math.tanh(xd / ctx[pp + P_VX]) - ctx[pp + P_BX] * xd
-    if zc < 0.0:
-        ctx[fo + Q_Z] += _hunt_crossley(-zc, -zd, ctx[pp + P_KG], ctx[pp + P_AG])
+    ctx[fo + Q_Z] += _support_force(zc, zd, ctx[pp + P_KG], ctx[pp + P_AG], ctx[pp + P_FIXED])
+    ctx[fo + Q_Z] += ctx[pp + P_UNLOAD]
     l1, l2, rf = ctx[pp + P_L1], ctx[pp + P_L2], ctx[pp + P_RF]
     split = ctx[C_SPLIT] > 0.5
     for leg in range(2):

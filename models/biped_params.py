@@ -20,6 +20,9 @@ from models.leg import LegGeometry
 from models.motor_parameters import DECAY_MODES, DRIVE_FIELDS, DriveParameters
 
 _POSITIVE = 1e-12
+VERTICAL_SUPPORTS = ("from_below", "fixed")
+"""``gantry.vertical_support``: one-sided from below (the legs can lift the carriage) or fixed
+(two-sided: the hip is held at its height)."""
 _SPEC: dict[str, tuple[str, str, float | None, float | None]] = {
     # field: (key, unit, minimum, maximum) of the plant-only keys
     "limit_stiffness": ("joint_limits.stiffness", "N*m/rad", 0.0, None),
@@ -42,6 +45,7 @@ _SPEC: dict[str, tuple[str, str, float | None, float | None]] = {
     "hip_height": ("gantry.hip_height", "m", -10.0, 10.0),
     "support_stiffness": ("gantry.support_stiffness", "N/m", _POSITIVE, None),
     "support_dissipation": ("gantry.support_dissipation", "s/m", 0.0, None),
+    "unloading_force": ("gantry.unloading_force", "N", 0.0, None),
     "ground_height": ("ground.height", "m", -10.0, 10.0),
     "contact_stiffness": ("ground.contact_stiffness", "N/m", 0.0, None),
     "contact_dissipation": ("ground.contact_dissipation", "s/m", 0.0, None),
@@ -60,6 +64,7 @@ _SPEC: dict[str, tuple[str, str, float | None, float | None]] = {
     "wrap_friction": ("joints.wrap_friction", "1", 0.0, 1.0),
     "wrap_friction_speed": ("joints.wrap_friction_speed", "rad/s", _POSITIVE, None),
 }
+_NON_NUMERIC = ("moment_arms", "decay_mode", "vertical_support")
 # DriveParameters field -> BipedParameters field, where the names differ
 _DRIVE_NAMES = {"viscous_friction": "motor_viscous_friction",
                 "friction_velocity": "motor_friction_velocity"}
@@ -110,6 +115,7 @@ class BipedParameters:
     hip_height: float
     support_stiffness: float
     support_dissipation: float
+    unloading_force: float
     ground_height: float
     contact_stiffness: float
     contact_dissipation: float
@@ -131,6 +137,7 @@ class BipedParameters:
     wrap_friction_speed: float
     moment_arms: tuple[tuple[float, float], ...]
     decay_mode: str = "brake"
+    vertical_support: str = "from_below"
 
     @property
     def leg(self) -> LegGeometry:
@@ -181,9 +188,12 @@ class BipedParameters:
         if self.decay_mode not in DECAY_MODES:
             raise ParameterFileError(f"{origin}: pwm.decay_mode must be one of {DECAY_MODES}, "
                                      f"got {self.decay_mode!r}")
+        if self.vertical_support not in VERTICAL_SUPPORTS:
+            raise ParameterFileError(f"{origin}: gantry.vertical_support must be one of "
+                                     f"{VERTICAL_SUPPORTS}, got {self.vertical_support!r}")
         for f in fields(self):
             value = getattr(self, f.name)
-            if f.name not in ("moment_arms", "decay_mode") and not np.isfinite(value):
+            if f.name not in _NON_NUMERIC and not np.isfinite(value):
                 raise ParameterFileError(f"{origin}: {f.name} = {value} is not finite")
 
 
@@ -201,6 +211,17 @@ def load_biped_parameters(source: str | Path | ParameterSet) -> BipedParameters:
     values.update({_DRIVE_NAMES.get(n, n): getattr(drive, n) for n in DRIVE_FIELDS})
     for name, (key, unit, lo, hi) in _SPEC.items():
         values[name] = float(params.require(key, unit, minimum=lo, maximum=hi))
+    values["vertical_support"] = _vertical_support(params)
     out = BipedParameters(**values)
     out.validate(params.origin)
     return out
+
+
+def _vertical_support(params: ParameterSet) -> str:
+    """``gantry.vertical_support``, unit "1", one of :data:`VERTICAL_SUPPORTS`."""
+    support = params.quantity("gantry.vertical_support")
+    if support.unit != "1" or support.value not in VERTICAL_SUPPORTS:
+        raise ParameterFileError(
+            f"{params.origin}: gantry.vertical_support must be one of {VERTICAL_SUPPORTS} with "
+            f"unit '1', got {support.value!r} [{support.unit}]")
+    return str(support.value)

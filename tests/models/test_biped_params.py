@@ -102,3 +102,9 @@ def test_leg_geometry_and_drive_are_those_of_the_shared_readers():
     assert (params.torque_constant, params.motor_viscous_friction, params.spool_radius) == (
         drive.torque_constant, drive.viscous_friction, drive.spool_radius)
     assert params.with_values(thigh_length=0.25).leg.thigh_length_m == 0.25
+
+
+def test_unknown_vertical_support_is_refused_with_its_key():
+    raw = load_parameters(PAPER_BIPED).with_values({"gantry.vertical_support": "hanging"})
+    with pytest.raises(ParameterFileError, match="gantry.vertical_support must be one of"):
+        load_biped_parameters(raw)

@@ -389,3 +389,39 @@ def test_back_driven_motor_current_at_pwm_off_follows_the_decay_mode(mode):
         np.testing.assert_allclose(currents, emf_current, rtol=1e-12, atol=1e-15)
     else:
         assert np.abs(currents).max() == 0.0
+
+
+@pytest.mark.parametrize("backend", ["exudyn", "compiled"])
+def test_fixed_support_holds_the_hip_down_where_the_legs_would_lift_it(backend):
+    """Straight legs 0.5 mm into the ground: from below, the legs lift the carriage onto its
+    feet (the test above); a fixed support holds it, the feet press harder, and the two springs
+    share the push: 2 k_c (d - r) - k_g r = M g for the rise r of the hip."""
+    reach = P.thigh_length + P.shank_length + P.foot_radius
+    depth = 0.0005
+    params = RAW.with_values({"gantry.vertical_support": "fixed"})
+    plant = started(params=params, backend=backend, hip_height=reach - depth)
+    drive(plant, np.zeros((300, 6)), ["hip_z"])
+    kc, kg, weight = P.contact_stiffness, P.support_stiffness, P.gravity * P.total_mass
+    rise = (2 * kc * depth - weight) / (2 * kc + kg)
+    assert plant.hip_position()[1] - (reach - depth) == pytest.approx(rise, abs=2e-6)
+    assert plant.contact_normal_forces() == pytest.approx([kc * (depth - rise)] * 2, rel=0.01)
+    lifted = reach - weight / 2 / kc  # where the support from below lets the legs lift the hip
+    assert lifted - plant.hip_position()[1] > 1e-4
+
+
+@pytest.mark.parametrize("backend", ["exudyn", "compiled"])
+def test_unloading_force_carries_its_share_of_the_weight_in_the_air(backend):
+    unload = 4.0
+    params = RAW.with_values({**NO_STICK, "gantry.unloading_force": unload})
+    plant = started(params=params, backend=backend)
+    out = drive(plant, np.zeros((1200, 6)), ["hip_z"])
+    sag = (P.gravity * P.total_mass - unload) / P.support_stiffness
+    assert out["hip_z"][-1] == pytest.approx(P.hip_height - sag, abs=0.02 * sag)
+
+
+def test_fixed_support_refuses_a_start_pose_with_a_foot_in_the_ground():
+    from cosim.errors import InputError
+
+    params = RAW.with_values({"gantry.vertical_support": "fixed"})
+    with pytest.raises(InputError, match="'fixed' holds the hip at hip_height = 0.39 m"):
+        started(params=params, hip_height=0.39)
