@@ -136,9 +136,9 @@ def trial_figure(
     ax.set(xlabel="time (s)", ylabel="hip travel (m)")
     ax.set_title("hip travel, whole record", fontsize=10)
     ax = axes[3, 1]
-    for leg, style in zip(LEGS, ("-", "--"), strict=True):
-        ax.plot(t[keep], series[f"{p}contact_fn_{leg}"][keep], style, color=GROUND_COLOUR,
-                lw=1.2, label=f"{LEG_NAMES[leg]} foot")
+    for leg, style, tone in zip(LEGS, ("-", "--"), (GROUND_COLOUR, "0.35"), strict=True):
+        ax.plot(t[keep], series[f"{p}contact_fn_{leg}"][keep], style, color=tone, lw=1.2,
+                label=f"{LEG_NAMES[leg]} foot")
     ax.set(xlabel="time (s)", ylabel="normal load (N)")
     ax.set_title("foot normal loads", fontsize=10)
     ax.legend(loc="best", fontsize=8)
