@@ -311,10 +311,10 @@ class _Sections:
             return
         self.parts.append(
             "<h2>Best and worst trial of each babbling type and condition</h2><p class='note'>"
-            "Best: the largest hip travel in the time limit (to 1 mm; ties: the smaller path "
-            "deviation); worst: the smallest. Joint angles against the desired ones, the six "
-            "motors' PWM and the feet's normal loads over the last seconds of the record, hip "
-            "travel over all of it.</p>"
+            "Best: the largest hip travel in the time limit (to 1 mm; ties: the sooner at the "
+            "success distance, then the smaller path deviation); worst: the smallest. Joint "
+            "angles against the desired ones, the six motors' PWM and the feet's normal loads "
+            "over the last seconds of the record, hip travel over all of it.</p>"
         )
         distances = _success_distances(self.s.config)
         for pick in picks:

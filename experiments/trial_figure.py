@@ -2,9 +2,12 @@
 
 A cell is a babbling type x sweep point x condition. Trials are ranked by hip travel (the largest
 forward hip displacement within the time limit, ``c<k>.max_displacement_m``, rounded to 1 mm so
-that the carriage's sub-millimetre drift in the air does not decide), ties broken by the foot's
-path deviation (mean of the legs' ``c<k>.path_deviation_*``, smaller is better), then by trial id.
-The best trial travels furthest; the worst least. A cell with one trial has one figure.
+that the carriage's sub-millimetre drift in the air does not decide); ties (the successful
+trials, whose record ends at the success distance, and the trials in the air) are broken by the
+time to reach the distance (``c<k>.time_to_goal_s``, sooner is better), then by the foot's path
+deviation (mean of the legs' ``c<k>.path_deviation_*``, smaller is better), then by trial id.
+The best trial travels furthest (soonest); the worst least. A cell with one trial has one
+figure.
 
 The figure, from the trial's stored series (``c<k>.*`` of ``trials/<id>.npz``): hip and knee
 angles of both legs against the desired ones, the PWM of the six motors and the feet's normal
@@ -64,22 +67,28 @@ def pick_trials(summary: RunSummary) -> list[TrialPick]:
             ends = [("only", ranked[0])] if len(ranked) == 1 else [
                 ("best", ranked[0]), ("worst", ranked[-1])]
             picks += [TrialPick(g.babbling, g.sweep, cid, rank, tid, travel, deviation)
-                      for rank, (tid, travel, deviation) in ends]
+                      for rank, (tid, travel, deviation, _) in ends]
     return picks
 
 
-def _score(row: TrialRow, cid: int) -> tuple[str, float, float]:
-    """(trial id, hip travel m, mean path deviation m); NaN where undefined."""
+def _score(row: TrialRow, cid: int) -> tuple[str, float, float, float]:
+    """(trial id, hip travel m, mean path deviation m, time to goal s); NaN where undefined."""
     travel = row.metrics.get(f"c{cid}.max_displacement_m")
     deviations = [row.metrics.get(f"c{cid}.path_deviation_{leg}") for leg in LEGS]
     deviation = (float(np.mean(deviations)) if all(_number(d) for d in deviations) else math.nan)
-    return row.trial_id, float(travel) if _number(travel) else math.nan, deviation
+    goal = row.metrics.get(f"c{cid}.time_to_goal_s")
+    return (row.trial_id, float(travel) if _number(travel) else math.nan, deviation,
+            float(goal) if _number(goal) else math.nan)
 
 
-def _order(score: tuple[str, float, float]) -> tuple[float, float, str]:
-    tid, travel, deviation = score
+def _order(score: tuple[str, float, float, float]) -> tuple[float, float, float, str]:
+    tid, travel, deviation, goal = score
     steps = round(travel / TRAVEL_RESOLUTION_M) if math.isfinite(travel) else math.inf
-    return (-steps, deviation if math.isfinite(deviation) else math.inf, tid)
+    return (-steps, _or_inf(goal), _or_inf(deviation), tid)
+
+
+def _or_inf(value: float) -> float:
+    return value if math.isfinite(value) else math.inf
 
 
 def _number(v: object) -> bool:

@@ -193,3 +193,7 @@ def test_summary_claims_prints_the_table_and_its_json(tiny_sweep_run):
     )
     assert [len(p["claims"]) for p in doc] == [len(CLAIMS)] * 2
     assert {c["verdict"] for p in doc for c in p["claims"]} <= set(VERDICTS)
+    rows = CliRunner().invoke(cli, ["summary", str(tiny_sweep_run), "--claims", "--format",
+                                    "csv"]).output.splitlines()
+    assert len(rows) == 1 + 2 * len(CLAIMS)
+    assert rows[1].startswith("plant.tendon_stiffness = 2000.0,")

@@ -9,7 +9,7 @@ from experiments.summary import summarise_run
 from experiments.trial_figure import has_series, pick_trials, trial_figure
 
 
-def _run(tmp_path, travels_and_deviations):
+def _run(tmp_path, travels_and_deviations, times_to_goal=None):
     store = ResultStore(tmp_path / "run", create=True)
     with store:
         store.bind("hand", {"name": "hand"})
@@ -17,9 +17,12 @@ def _run(tmp_path, travels_and_deviations):
                    "babbling": "natural", "sweep": {}, "config": {}}
                   for i in range(len(travels_and_deviations))]
         store.register(trials)
-        for t, (travel, deviation) in zip(trials, travels_and_deviations, strict=True):
+        goals = times_to_goal or [None] * len(trials)
+        for t, (travel, deviation), goal in zip(trials, travels_and_deviations, goals,
+                                                strict=True):
             metrics = {"c2.success": travel >= 0.4, "c2.max_displacement_m": travel,
-                       "c2.path_deviation_l": deviation, "c2.path_deviation_r": deviation}
+                       "c2.path_deviation_l": deviation, "c2.path_deviation_r": deviation,
+                       "c2.time_to_goal_s": goal}
             store.mark_done(t["trial_id"], metrics, {}, {})
     return summarise_run(tmp_path / "run")
 
@@ -35,6 +38,13 @@ def test_travel_within_a_millimetre_is_a_tie_that_the_smaller_path_deviation_win
     picks = pick_trials(_run(tmp_path, [(0.0002, 0.030), (0.0001, 0.010), (0.0003, 0.020)]))
     assert [(p.rank, p.trial_id) for p in picks] == [("best", "natural_1"),
                                                      ("worst", "natural_0")]
+
+
+def test_among_trials_that_reached_the_distance_the_sooner_is_the_better(tmp_path):
+    picks = pick_trials(_run(tmp_path, [(0.40, 0.01), (0.40, 0.05), (0.40, 0.02)],
+                             times_to_goal=[30.0, 12.0, 45.0]))
+    assert [(p.rank, p.trial_id) for p in picks] == [("best", "natural_1"),
+                                                     ("worst", "natural_2")]
 
 
 def test_a_cell_of_one_trial_has_one_pick(tmp_path):
