@@ -1,7 +1,8 @@
 """The report of one run: PNG figures and one self-contained HTML page (images inlined base64).
 
 ``write_report(RUN_DIR)`` -> ``RUN_DIR/report/index.html`` beside ``RUN_DIR/report/*.png``: the
-reference check's verdict (trials repeated on the other plant backend), the paper's Figures 5-7
+reference check's verdict (trials repeated on the other plant backend), the paper's claims each
+judged on this run (:mod:`experiments.claims`), the paper's Figures 5-7
 for one example trial (the first seed run with both babbling types), success rates with Wilson
 95 % intervals, successes made by stepping, speeds, spreads, a table of this run beside the
 paper's numbers, DFA tests, tracking errors, failed trials, and for sweep configs a success-rate
@@ -25,7 +26,7 @@ import numpy as np
 from tqdm import tqdm
 
 from cosim.parameters import load_parameters
-from experiments import figures, paper_reference
+from experiments import claims, figures, paper_reference, trial_figure
 from experiments.metrics.statistics import Interval, mean_interval
 from experiments.reference_check import ReferenceCheck
 from experiments.store import ResultStore, TrialRow
@@ -104,6 +105,7 @@ class _Sections:
             ("summary", self._header),
             ("reference check", self._reference_check),
             ("comparison with the paper", self._headline_table),
+            ("the paper's claims", self._claims),
             ("example figures", self._example_figures),
         ]
         for point, groups in _by_sweep_point(self.s.groups):
@@ -111,6 +113,7 @@ class _Sections:
             steps.append((label, functools.partial(self._point_section, point, groups)))
         steps += [
             ("sweep figures", self._sweep_figures),
+            ("best and worst trials", self._trial_figures),
             ("animation", self._animation),
             ("failed trials", self._failures),
         ]
@@ -182,6 +185,18 @@ class _Sections:
             self.parts.append(_comparison_table(groups, self._rows()))
             table = markdown_table(COMPARISON_HEAD, comparison_rows(groups, self._rows()))
             self.markdown.append(f"## This run beside the paper{label}\n\n{table}")
+
+    def _claims(self) -> None:
+        for point, results in claims.evaluate_claims(self.s):
+            label = f" ({_kv(point)})" if point else ""
+            rows = claims.claim_rows(results)
+            self.parts.append(f"<h2>The paper's claims on this run{html.escape(label)}</h2>")
+            self.parts.append(_html_table(claims.CLAIMS_HEAD, rows)
+                              + f"<p class='note'>{html.escape(claims.CLAIMS_NOTE)}</p>")
+            table = markdown_table(claims.CLAIMS_HEAD, rows)
+            self.markdown.append(
+                f"## The paper's claims on this run{label}\n\n{table}\n\n{claims.CLAIMS_NOTE}"
+            )
 
     def _example_figures(self) -> None:
         if not self.example:
@@ -289,6 +304,30 @@ class _Sections:
             "trials; a walk is the condition's success distance, 40 cm in the paper), each with "
             "a 95 % t interval.</p>"
         )
+
+    def _trial_figures(self) -> None:
+        picks = trial_figure.pick_trials(self.s)
+        if not picks:
+            return
+        self.parts.append(
+            "<h2>Best and worst trial of each babbling type and condition</h2><p class='note'>"
+            "Best: the largest hip travel in the time limit (to 1 mm; ties: the sooner at the "
+            "success distance, then the smaller path deviation); worst: the smallest. Joint "
+            "angles against the desired ones, the six motors' PWM and the feet's normal loads "
+            "over the last seconds of the record, hip travel over all of it.</p>"
+        )
+        distances = _success_distances(self.s.config)
+        for pick in picks:
+            series = self.store.load_series(pick.trial_id)
+            if not trial_figure.has_series(series, pick.condition_id):
+                continue
+            title = trial_figure.pick_title(
+                pick, self.s.condition_names.get(pick.condition_id, ""))
+            fig = trial_figure.trial_figure(
+                series, pick.condition_id, title, distances.get(pick.condition_id),
+                colour=trial_figure.colour_of(pick.babbling),
+            )
+            self._figure(trial_figure.file_name(pick, _slug(pick.sweep)), fig, title)
 
     def _animation(self) -> None:
         if not self.example or self.animation_s <= 0:
@@ -527,6 +566,12 @@ def _hip_heights(config: dict[str, Any]) -> dict[int, float]:
         if isinstance(c, dict) and "id" in c and "hip_height_m" in c:
             out[int(c["id"])] = float(c["hip_height_m"])
     return out
+
+
+def _success_distances(config: dict[str, Any]) -> dict[int, float]:
+    """Condition id -> success distance (m), from the run's config."""
+    return {int(c["id"]): float(c["success_distance_m"]) for c in config.get("conditions", ())
+            if isinstance(c, dict) and "id" in c and "success_distance_m" in c}
 
 
 def _joint_limits(config: dict[str, Any]) -> figures.JointLimits | None:
