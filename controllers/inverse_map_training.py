@@ -7,6 +7,10 @@ Trainers: Adam on mini-batches (default) or Levenberg-Marquardt (the paper names
 epoch is one pass over the training samples (Adam) or one accepted LM step. Training stops after
 ``max_epochs`` (100) or ``patience`` (5) epochs without a lower validation loss and keeps the
 weights of the best validation epoch. Reported losses are MSE in PWM^2.
+
+Warm start (G2P refinement): ``initial=`` a trained map starts from its weights and keeps its
+input normalisation, so the weights mean what they meant; samples outside the range it was
+normalised on give inputs beyond [-1, 1], which the tanh layer takes as they are.
 """
 
 from __future__ import annotations
@@ -69,28 +73,42 @@ class TrainingResult:
 
 
 def train_inverse_map(
-    x: np.ndarray, y: np.ndarray, options: TrainingOptions | None = None, seed: int = 0
+    x: np.ndarray,
+    y: np.ndarray,
+    options: TrainingOptions | None = None,
+    seed: int = 0,
+    initial: InverseMap | None = None,
 ) -> TrainingResult:
-    """Train one leg's map on kinematics ``x`` (n, 6) and PWM ``y`` (n, 3); seeded."""
+    """Train one leg's map on kinematics ``x`` (n, 6) and PWM ``y`` (n, 3); seeded. With
+    ``initial``, training starts from that map's weights and normalisation (a warm start)."""
     options = options or TrainingOptions()
     x, y = check_training_data(x, y, options.min_samples)
     split = _split(len(x), options, np.random.default_rng(seed))
     x_tr = x[split["train"]]
     _check_constant_columns(x_tr, "training split of X")
-    x_min, x_max = x_tr.min(axis=0), x_tr.max(axis=0)
+    if initial is None:
+        x_min, x_max = x_tr.min(axis=0), x_tr.max(axis=0)
+    else:
+        x_min, x_max = initial.x_min.copy(), initial.x_max.copy()
     xn = 2.0 * (x - x_min) / (x_max - x_min) - 1.0
     tn = y / HALF - 1.0
     with _single_threaded():
         generator = torch.Generator().manual_seed(seed)
-        w1, b1 = nguyen_widrow(N_IN, N_HIDDEN, generator)
-        w2, b2 = nguyen_widrow(N_HIDDEN, N_OUT, generator)
-        init = tuple(a.numpy().copy() for a in (w1, b1, w2, b2))
+        if initial is None:
+            w1, b1 = nguyen_widrow(N_IN, N_HIDDEN, generator)
+            w2, b2 = nguyen_widrow(N_HIDDEN, N_OUT, generator)
+            init = tuple(a.numpy().copy() for a in (w1, b1, w2, b2))
+        else:
+            init = tuple(np.array(getattr(initial, f), dtype=float)
+                         for f in ("w1", "b1", "w2", "b2"))
         trainer = _make_trainer(options, init, xn[split["train"]], tn[split["train"]], generator)
         curves = _fit(trainer, options, xn, tn, split)
     best, train_loss, val_loss, best_epoch, stopped = curves
     meta = {"trainer": options.trainer, "seed": seed, "epochs": len(train_loss),
             "best_epoch": best_epoch, "inputs": list(INPUTS), "outputs": list(OUTPUTS),
             "n_samples": len(x)}
+    if initial is not None:
+        meta["warm_start"] = True
     trained = InverseMap(*best, x_min=x_min, x_max=x_max, metadata=meta)
     test_mse = float(np.mean((trained.predict(x[split["test"]]) - y[split["test"]]) ** 2))
     trained.metadata["test_mse"] = test_mse

@@ -8,6 +8,9 @@ Layout (``RUN_DIR`` as in :mod:`experiments.store`)::
                                                       initial map (weights, normalisation),
                                                       loss curves, data split, scores
     RUN_DIR/checkpoints/<trial_id>/condition_<k>.npz  the record of tracking condition k
+    RUN_DIR/checkpoints/<trial_id>/refinement_c<k>_round<r>_maps_<leg>.npz,
+    RUN_DIR/checkpoints/<trial_id>/refinement_c<k>_round<r>.npz
+                                                      a refinement round's maps and attempt
 
 Every file is written to a temporary file beside it, fsynced and renamed into place, so a file
 that exists is whole; a process killed mid-write leaves only a hidden temporary file, which is
@@ -85,8 +88,9 @@ class TrialCheckpoints:
         """The record saved by :meth:`save_record`, or None if the phase has no checkpoint."""
         return self._load(phase)
 
-    def save_training(self, leg: str, result: Any) -> Path:
-        """One leg's ``TrainingResult`` (maps with their normalisation, curves, split, scores)."""
+    def save_training(self, leg: str, result: Any, prefix: str = "") -> Path:
+        """One leg's ``TrainingResult`` (maps with their normalisation, curves, split, scores);
+        ``prefix`` names a phase's maps beside the babbled ones (``<prefix>maps_<leg>``)."""
         arrays: dict[str, np.ndarray] = {}
         for prefix, inverse_map in (("map", result.map), ("initial", result.initial_map)):
             arrays.update({f"{prefix}.{f}": getattr(inverse_map, f) for f in MAP_FIELDS})
@@ -97,13 +101,13 @@ class TrialCheckpoints:
                       test_mse=np.array(result.test_mse), epochs=np.array(result.epochs),
                       best_epoch=np.array(result.best_epoch),
                       stopped_early=np.array(result.stopped_early))
-        return self._save(f"maps_{leg}", arrays)
+        return self._save(f"{prefix}maps_{leg}", arrays)
 
-    def load_training(self, leg: str) -> Any | None:
+    def load_training(self, leg: str, prefix: str = "") -> Any | None:
         """The ``TrainingResult`` saved by :meth:`save_training`, or None if there is none."""
         from controllers.inverse_map import InverseMap, TrainingResult
 
-        data = self._load(f"maps_{leg}")
+        data = self._load(f"{prefix}maps_{leg}")
         if data is None:
             return None
 

@@ -20,6 +20,8 @@ Layout of a config (every key but ``name`` has a default; see ``experiments/conf
     [sweep]       "dotted.config.key" = [values, ...]   (e.g. "plant.tendon_stiffness")
     [reference]   backend, trials, rtol, atol: re-run some trials on the other plant backend
                   and check that every metric agrees (see :class:`ReferenceConfig`)
+    [refinement]  rounds (0: the paper's protocol), conditions: G2P refinement, a second arm
+                  beside the paper's (see :class:`RefinementConfig`)
 
 Overrides (``load_config(path, overrides={"babbling.duration_s": 4})``) use the same dotted keys;
 ``*`` stands for every element of a list (``"conditions.*.time_limit_s"``), ``[id=N]`` for the
@@ -189,6 +191,17 @@ class ReferenceConfig(_Model):
     atol: float = Field(1e-9, ge=0.0, le=1.0)
 
 
+class RefinementConfig(_Model):
+    """G2P refinement (not in the paper's protocol): ``rounds`` refinements per condition, each
+    retraining the maps on the babbling samples plus the condition's earlier attempts and
+    tracking again (:mod:`experiments.refinement`); ``conditions`` lists the condition ids it
+    applies to (empty: every condition). ``rounds = 0`` is the paper's protocol, and leaves
+    trial ids, hashes and results as they are without the section."""
+
+    rounds: int = Field(0, ge=0, le=100, strict=True)
+    conditions: tuple[int, ...] = ()
+
+
 class ExperimentConfig(_Model):
     """A validated batch config (see the module docstring for the file layout)."""
 
@@ -205,6 +218,7 @@ class ExperimentConfig(_Model):
     conditions: tuple[ConditionConfig, ...] = Field(default_factory=paper_conditions)
     sweep: dict[str, tuple[Any, ...]] = Field(default_factory=dict)
     reference: ReferenceConfig = Field(default_factory=ReferenceConfig)
+    refinement: RefinementConfig = Field(default_factory=RefinementConfig)
     workers: int = Field(2, ge=0, le=1024)
     output_dir: str = "results"
     _source: str = PrivateAttr("<config>")
@@ -266,10 +280,22 @@ class ExperimentConfig(_Model):
                 return c
         raise ConfigError(f"{self.source}: no condition with id {cid}")
 
+    def refined_conditions(self) -> tuple[int, ...]:
+        """Ids of the conditions refined after their attempt (none when ``rounds = 0``)."""
+        if self.refinement.rounds == 0:
+            return ()
+        return self.refinement.conditions or tuple(c.id for c in self.conditions)
+
+    def inactive_sections(self) -> set[str]:
+        """Sections left out of the hashes: ``refinement`` with ``rounds = 0`` computes nothing,
+        so a config with it hashes as the same config without the section."""
+        return {"refinement"} if self.refinement.rounds == 0 else set()
+
     def batch_hash(self) -> str:
         """Hash of everything that decides which trials exist and what they compute."""
         content = self.model_dump(
-            mode="json", exclude={"workers", "output_dir", "description", "parameter_file"}
+            mode="json", exclude={"workers", "output_dir", "description", "parameter_file",
+                                  *self.inactive_sections()}
         )
         content["parameter_file_sha256"] = _file_sha256(self.parameter_path())
         content["protocol_version"] = PROTOCOL_VERSION
@@ -316,6 +342,7 @@ def validate_config(
     _check_dataclass_sections(cfg, origin)
     _check_sweep_points(cfg, raw, origin)
     _check_reference(cfg, origin)
+    _check_refinement(cfg, origin)
     return cfg
 
 
@@ -523,6 +550,19 @@ def _check_reference(cfg: ExperimentConfig, origin: str) -> None:
         raise ConfigError(
             f"{origin}: key 'reference.backend': {cfg.reference.backend!r} is the plant's own "
             "backend (plant.backend); the check needs the other one, or reference.trials = 0")
+
+
+def _check_refinement(cfg: ExperimentConfig, origin: str) -> None:
+    """Refinement applies to conditions the config has."""
+    known = [c.id for c in cfg.conditions]
+    unknown = [cid for cid in cfg.refinement.conditions if cid not in known]
+    if unknown:
+        raise ConfigError(
+            f"{origin}: key 'refinement.conditions': no condition with id(s) {unknown} "
+            f"(ids: {', '.join(map(str, known))})")
+    if len(set(cfg.refinement.conditions)) != len(cfg.refinement.conditions):
+        raise ConfigError(f"{origin}: key 'refinement.conditions': ids repeat: "
+                          f"{list(cfg.refinement.conditions)}")
 
 
 def _check_sweep_points(cfg: ExperimentConfig, raw: dict[str, Any], origin: str) -> None:

@@ -12,7 +12,10 @@
 4. Metrics from ``experiments.metrics``: spread per leg, success / time / speed, the gait (cycles
    that advanced the hip, stance shares; ``stepped``: a success made by stepping, not one push),
    DFA alpha of the foot-hip distance per leg, joint and foot tracking errors per leg.
-5. The perfect-map bound: the same conditions tracked through the plant's own inverse map
+5. G2P refinement, only with ``[refinement] rounds > 0`` (not the paper's protocol): each
+   refined condition is retrained on its own attempts and tracked again,
+   ``refinement.c<k>.round<r>.*`` (:mod:`experiments.refinement`).
+6. The perfect-map bound: the same conditions tracked through the plant's own inverse map
    (``models.perfect_map``) with the same metrics, ``perfect_map.c<k>.*``; it has no
    randomness, so it is tracked once per process and config (:func:`perfect_map_bound`).
 
@@ -134,9 +137,17 @@ def run_trial(
         tracks[cond.id] = phases.record(
             f"condition_{cond.id}", run_tracking, cfg, params, cond, trajectory, maps, report_cond
         )
+    refined: dict[str, Any] = {}
+    if cfg.refined_conditions():
+        from experiments.refinement import refine_conditions
+
+        refined = refine_conditions(cfg, params, trajectory, babble, training, tracks,
+                                    spec.seed, phases, report)
     clock = phases.clock
     report("metrics")
     metrics = clock.time("metrics", trial_metrics, cfg, babble, training, trajectory, tracks)
+    if refined:
+        metrics = {**metrics, **refined, "notes": [*metrics["notes"], *refined.pop("notes")]}
     report("perfect map")
     metrics, bound_series = clock.time("perfect_map", with_perfect_map_bound, metrics, cfg,
                                        params, trajectory, report)
@@ -204,10 +215,12 @@ def train_maps(
     return maps, results
 
 
-def training_data(babble: dict[str, np.ndarray], leg: str) -> tuple[np.ndarray, np.ndarray]:
-    """(X (n, 6) kinematics in the map's column order, Y (n, 3) PWM) of one leg's babbling."""
-    x = np.column_stack([babble[f"plant.{k}_{leg}"] for k in KINEMATICS])
-    y = np.column_stack([babble[f"babbler.pwm_{leg}{m}"] for m in MOTORS])
+def training_data(rec: dict[str, np.ndarray], leg: str,
+                  driver: str = "babbler") -> tuple[np.ndarray, np.ndarray]:
+    """(X (n, 6) kinematics in the map's column order, Y (n, 3) PWM) of one leg's record: the
+    babbling, or a tracking attempt with ``driver="tracker"`` (the unit that sent the PWM)."""
+    x = np.column_stack([rec[f"plant.{k}_{leg}"] for k in KINEMATICS])
+    y = np.column_stack([rec[f"{driver}.pwm_{leg}{m}"] for m in MOTORS])
     return x[1:], y[1:]  # sample 0 is the initial state, before any PWM was applied
 
 
@@ -501,18 +514,24 @@ class _Phases:
     def training(self, cfg: ExperimentConfig, babble: dict[str, np.ndarray],
                  seeds: dict[str, int]) -> tuple[dict[str, Any], dict[str, Any]]:
         """The maps of both legs: loaded if both are saved, else trained and saved."""
+        return self.maps("training", "", train_maps, cfg, babble, seeds)
+
+    def maps(self, name: str, prefix: str, fn: Callable[..., tuple[dict[str, Any], dict[str, Any]]],
+             *args: Any) -> tuple[dict[str, Any], dict[str, Any]]:
+        """A training phase ``fn(*args) -> (maps, results)`` of both legs, checkpointed as
+        ``<prefix>maps_<leg>``: loaded if both are saved, else trained and saved."""
         cp = self.checkpoints
         if cp is None:
-            return self.clock.time("training", train_maps, cfg, babble, seeds)
+            return self.clock.time(name, fn, *args)
         t0 = time.perf_counter()
-        saved = {leg: cp.load_training(leg) for leg in LEGS}
+        saved = {leg: cp.load_training(leg, prefix) for leg in LEGS}
         if all(r is not None for r in saved.values()):
-            self.clock.durations["training_resumed"] = time.perf_counter() - t0
-            self.resumed.append("training")
+            self.clock.durations[f"{name}_resumed"] = time.perf_counter() - t0
+            self.resumed.append(name)
             return {leg: r.map for leg, r in saved.items()}, saved
-        maps, results = self.clock.time("training", train_maps, cfg, babble, seeds)
+        maps, results = self.clock.time(name, fn, *args)
         for leg in LEGS:
-            cp.save_training(leg, results[leg])
+            cp.save_training(leg, results[leg], prefix)
         return maps, results
 
 
