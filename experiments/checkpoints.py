@@ -92,10 +92,10 @@ class TrialCheckpoints:
         """One leg's ``TrainingResult`` (maps with their normalisation, curves, split, scores);
         ``prefix`` names a phase's maps beside the babbled ones (``<prefix>maps_<leg>``)."""
         arrays: dict[str, np.ndarray] = {}
-        for prefix, inverse_map in (("map", result.map), ("initial", result.initial_map)):
-            arrays.update({f"{prefix}.{f}": getattr(inverse_map, f) for f in MAP_FIELDS})
-            arrays[f"{prefix}.metadata"] = np.array(json.dumps(inverse_map.metadata,
-                                                               sort_keys=True))
+        for which, inverse_map in (("map", result.map), ("initial", result.initial_map)):
+            arrays.update({f"{which}.{f}": getattr(inverse_map, f) for f in MAP_FIELDS})
+            arrays[f"{which}.metadata"] = np.array(json.dumps(inverse_map.metadata,
+                                                              sort_keys=True))
         arrays.update({f"split.{k}": v for k, v in result.split.items()})
         arrays.update(train_loss=result.train_loss, val_loss=result.val_loss,
                       test_mse=np.array(result.test_mse), epochs=np.array(result.epochs),
