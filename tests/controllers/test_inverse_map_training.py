@@ -154,3 +154,20 @@ def test_training_restores_the_blas_thread_limit(teacher_data) -> None:
     before = [pool["num_threads"] for pool in threadpool_info()]
     train_inverse_map(*teacher_data, TrainingOptions(max_epochs=1), seed=0)
     assert [pool["num_threads"] for pool in threadpool_info()] == before
+
+
+@pytest.mark.parametrize("trainer", ["adam", "lm"])
+def test_a_warm_start_begins_at_the_given_maps_weights_and_keeps_its_normalisation(
+        teacher_data, trainer) -> None:
+    x, y = teacher_data
+    options = TrainingOptions(trainer=trainer, max_epochs=5)
+    first = train_inverse_map(x[:600], y[:600], options, seed=1)
+    wider = np.concatenate([x[:600], 1.5 * x[600:1200]])  # beyond the first map's range
+    warm = train_inverse_map(wider, np.concatenate([y[:600], y[600:1200]]), options, seed=2,
+                             initial=first.map)
+    for name in ("w1", "b1", "w2", "b2", "x_min", "x_max"):
+        assert np.array_equal(getattr(warm.initial_map, name), getattr(first.map, name)), name
+    assert np.array_equal(warm.map.x_min, first.map.x_min)
+    assert warm.map.metadata["warm_start"] is True and "warm_start" not in first.map.metadata
+    assert warm.val_loss[0] < train_inverse_map(wider, np.concatenate([y[:600], y[600:1200]]),
+                                                options, seed=2).val_loss[0]
