@@ -28,6 +28,7 @@ from cosim.parameters import load_parameters
 from experiments import figures, paper_reference
 from experiments.metrics.statistics import Interval, mean_interval
 from experiments.reference_check import ReferenceCheck
+from experiments.refinement_summary import has_refinement
 from experiments.store import ResultStore, TrialRow
 from experiments.summary import (
     BOUND,
@@ -109,8 +110,10 @@ class _Sections:
         for point, groups in _by_sweep_point(self.s.groups):
             label = f"trials at {_kv(point)}" if point else "all trials"
             steps.append((label, functools.partial(self._point_section, point, groups)))
+        steps.append(("sweep figures", self._sweep_figures))
+        if has_refinement(self.s.rows):
+            steps.append(("refinement learning curves", self._refinement))
         steps += [
-            ("sweep figures", self._sweep_figures),
             ("animation", self._animation),
             ("failed trials", self._failures),
         ]
@@ -289,6 +292,24 @@ class _Sections:
             "trials; a walk is the condition's success distance, 40 cm in the paper), each with "
             "a 95 % t interval.</p>"
         )
+
+    def _refinement(self) -> None:
+        """The refinement arm (not the paper's protocol): learning curves and their table."""
+        from experiments.refinement_figure import learning_curve_figure
+        from experiments.refinement_summary import CURVE_HEAD, curve_rows, learning_curves
+
+        curves = learning_curves(self.s)
+        names = self.s.condition_names
+        title = "G2P refinement: a second arm, not the paper's protocol"
+        self.parts.append(
+            f"<h2>{title}</h2><p class='note'>After each attempt, the attempt's samples join "
+            "the leg's training set and the map is retrained from its weights; round 0 is the "
+            "paper's attempt. Every number above is the paper's protocol; these are not.</p>")
+        self._figure("refinement.png", learning_curve_figure(curves, names),
+                     "Success rate, path deviation and speed vs refinement round")
+        rows = curve_rows(curves, names)
+        self.parts.append(_html_table(CURVE_HEAD, rows))
+        self.markdown.append(f"## {title}\n\n{markdown_table(CURVE_HEAD, rows)}")
 
     def _animation(self) -> None:
         if not self.example or self.animation_s <= 0:

@@ -145,10 +145,27 @@ def _text(run: Any) -> str:
         if tests:
             out += ["", "DFA alpha between conditions (Welch's t-test):",
                     _table(["babbling", "conditions", "Welch t", "p", "n", "paper p"], tests)]
+    out += _refinement_text(run)
     if run.failed:
         out += ["", f"failed trials ({len(run.failed)}):"]
         out += [f"  {trial_id}: {last_line(error)}" for trial_id, error in run.failed]
     return "\n".join(out)
+
+
+def _refinement_text(run: Any) -> list[str]:
+    """The refinement arm's learning curves, apart from the paper protocol's tables."""
+    from experiments.refinement_summary import (
+        CURVE_HEAD,
+        curve_rows,
+        has_refinement,
+        learning_curves,
+    )
+
+    if not has_refinement(run.rows):
+        return []
+    rows = curve_rows(learning_curves(run), run.condition_names)
+    return ["", "G2P refinement, NOT the paper's protocol (round 0: the paper's attempt; "
+            "mean [95 % CI]):", _table(list(CURVE_HEAD), rows)]
 
 
 def _paper_p(babbling: str, step: tuple[int, int]) -> str:
