@@ -26,4 +26,4 @@ nav:
   - Batches on a Dask cluster: dask.md
   - Results: results.md
   - The study and the paper: study.md
-  - 'G2P refinement (second arm)': refinement.md
+  - G2P refinement, a second arm: refinement.md

@@ -27,6 +27,7 @@ CONFIG_PREFIXES = {
     "PlantConfig": "plant.",
     "ConditionConfig": "conditions.",
     "ReferenceConfig": "reference.",
+    "RefinementConfig": "refinement.",
 }
 
 

@@ -177,3 +177,12 @@ def test_an_interrupted_refinement_resumes_after_its_last_finished_round(trials)
 def test_a_refined_trial_repeats_without_checkpoints(trials):
     _, spec, refined, _ = trials
     assert run_trial(spec).metrics == refined.metrics
+
+
+def test_the_refinement_config_is_the_paper_protocol_with_three_rounds():
+    paper = load_config(CONFIGS / "paper.toml")
+    refined = load_config(CONFIGS / "refinement.toml")
+    assert refined.refinement.rounds == 3 and refined.refined_conditions() == (1, 2, 3)
+    assert len(refined.seeds) == 10
+    other = {"name", "description", "seeds", "refinement"}
+    assert refined.model_dump(exclude=other) == paper.model_dump(exclude=other)
