@@ -147,7 +147,8 @@ def run_trial(
     report("metrics")
     metrics = clock.time("metrics", trial_metrics, cfg, babble, training, trajectory, tracks)
     if refined:
-        metrics = {**metrics, **refined, "notes": [*metrics["notes"], *refined.pop("notes")]}
+        notes = [*metrics.pop("notes"), *refined.pop("notes")]
+        metrics = {**metrics, **refined, "notes": notes}
     report("perfect map")
     metrics, bound_series = clock.time("perfect_map", with_perfect_map_bound, metrics, cfg,
                                        params, trajectory, report)
