@@ -123,6 +123,19 @@ def test_the_paper_arm_metrics_are_those_of_the_paper_trial(trials):
 
 
 @pytest.mark.slow
+def test_a_section_with_zero_rounds_runs_the_paper_trial_unchanged(trials):
+    paper = trials[0]  # its config has [refinement] rounds = 0
+    plain = expand(tiny_config(seeds=[0], **{"babbling.types": ["naive"],
+                                             "plant.backend": "compiled"}))[0]
+    assert plain.trial_id == refined_spec(rounds=0).trial_id
+    again = run_trial(plain)
+    assert again.metrics.keys() == paper.metrics.keys()
+    assert all(_same(again.metrics[k], v) for k, v in paper.metrics.items())
+    for key, values in paper.series.items():
+        assert np.array_equal(again.series[key], values), key
+
+
+@pytest.mark.slow
 def test_every_round_of_every_condition_has_its_metrics_and_round_zero_is_the_paper_arm(trials):
     paper, _, refined, _ = trials
     found = {(int(m[1]), int(m[2])) for k in refined.metrics if (m := KEY.match(k))}
