@@ -5,8 +5,10 @@ reference check's verdict (trials repeated on the other plant backend), the pape
 for one example trial (the first seed run with both babbling types), success rates with Wilson
 95 % intervals, successes made by stepping, speeds, spreads, a table of this run beside the
 paper's numbers, DFA tests, tracking errors, failed trials, and for sweep configs a success-rate
-and speed vs swept-parameter figure and a spread, path-deviation and hip-displacement one. The
-HTML is written last and atomically, so a report page never refers to figures that are not there.
+and speed vs swept-parameter figure and a spread, path-deviation and hip-displacement one; for
+runs with G2P refinement (not the paper's protocol) its learning curves, in a section of their
+own (:mod:`experiments.refinement_figure`). The HTML is written last and atomically, so a
+report page never refers to figures that are not there.
 """
 
 from __future__ import annotations
