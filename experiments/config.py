@@ -17,7 +17,11 @@ Layout of a config (every key but ``name`` has a default; see ``experiments/conf
     [tracking]    phase_offset
     [plant]       mode = "monolithic" | "split", any other key: a BipedPlant parameter override
     [[conditions]] id, name, hip_height_m, time_limit_s (60), success_distance_m (0.40)
+    [plant.leaves] parameter-file leaf overrides of the plant, e.g. [plant.leaves.carriage]
+                  viscous_friction = 1.0 (see :class:`PlantConfig`)
     [sweep]       "dotted.config.key" = [values, ...]   (e.g. "plant.tendon_stiffness")
+    [sensitivity] a Morris or Sobol sample of config points instead of a sweep (see
+                  ``experiments.sensitivity_config``)
     [reference]   backend, trials, rtol, atol: re-run some trials on the other plant backend
                   and check that every metric agrees (see :class:`ReferenceConfig`)
 
@@ -58,6 +62,7 @@ from pydantic_core import PydanticCustomError
 from cosim.errors import ParameterFileError
 from cosim.toml_file import read_toml
 from experiments.errors import ConfigError
+from experiments.sensitivity_config import SensitivityConfig, resolve
 
 BabblingKind = Literal["naive", "natural"]
 
@@ -138,12 +143,49 @@ class PlantConfig(BaseModel):
 
     ``backend = "compiled"`` integrates the same equations without Exudyn in the loop (checked
     equal to the Exudyn model to 1e-9 in the plant tests) and is about 20x faster.
+
+    ``leaves`` sets leaves of the parameter file for the plant only (``[plant.leaves.carriage]
+    viscous_friction = 1.0``, or the flat ``"carriage.viscous_friction" = 1.0``): physics the
+    controller does not know, so the trajectory is still designed from the file. A unit
+    parameter override (``tendon_stiffness = ...``) is applied on top of the leaves.
     """
 
     model_config = ConfigDict(extra="allow", frozen=True)
 
     mode: Literal["monolithic", "split"] = "monolithic"
     backend: Literal["exudyn", "compiled"] = "exudyn"
+    leaves: dict[str, Any] = Field(default_factory=dict)
+
+    @field_validator("leaves", mode="before")
+    @classmethod
+    def _nested(cls, v: Any) -> Any:
+        """Flat dotted keys become nested tables, so that every leaf has one spelling."""
+        if not isinstance(v, dict):
+            return v
+        out: dict[str, Any] = {}
+        for key, value in v.items():
+            node = out
+            *tables, name = str(key).split(".")
+            for t in tables:
+                node = node.setdefault(t, {})
+                if not isinstance(node, dict):
+                    raise ValueError(f"'{key}' is inside the value of '{t}', not a table")
+            node[name] = _merged(node.get(name), value, key)
+        return out
+
+    @field_validator("leaves")
+    @classmethod
+    def _numeric_leaves(cls, v: dict[str, Any]) -> dict[str, Any]:
+        for key, value in _flat(v).items():
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise ValueError(f"leaf '{key}' must be a number, got {value!r}")
+            if not math.isfinite(value):
+                raise ValueError(f"leaf '{key}' must be finite, got {value!r}")
+        return v
+
+    def leaf_values(self) -> dict[str, float]:
+        """The parameter-file leaf overrides, ``{"carriage.viscous_friction": 1.0}`` (SI)."""
+        return {k: float(v) for k, v in sorted(_flat(self.leaves).items())}
 
     @model_validator(mode="after")
     def _numeric_overrides(self) -> PlantConfig:
@@ -155,7 +197,8 @@ class PlantConfig(BaseModel):
             if key not in known:
                 raise PydanticCustomError(
                     "unknown_plant_key", "unknown key{hint}",
-                    {"key": key, "hint": _did_you_mean(key, ("mode", "backend", *known))})
+                    {"key": key, "hint": _did_you_mean(key, ("mode", "backend", "leaves",
+                                                              *known))})
             if isinstance(value, bool) or not isinstance(value, int | float):
                 raise ValueError(f"plant parameter '{key}' must be a number, got {value!r}")
             if not math.isfinite(value):
@@ -165,6 +208,29 @@ class PlantConfig(BaseModel):
     def overrides(self) -> dict[str, float]:
         """The plant parameter overrides, as floats (SI units)."""
         return {k: float(v) for k, v in sorted((self.model_extra or {}).items())}
+
+
+def _merged(old: Any, new: Any, key: str) -> Any:
+    """Two spellings of the same table merged; the same leaf given twice is refused."""
+    if old is None:
+        return new
+    if isinstance(old, dict) and isinstance(new, dict):
+        out = dict(old)
+        for k, v in new.items():
+            out[k] = _merged(out.get(k), v, f"{key}.{k}")
+        return out
+    raise ValueError(f"'{key}' is given twice")
+
+
+def _flat(tables: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    """Nested tables as ``{"section.name": value}``."""
+    out: dict[str, Any] = {}
+    for k, v in tables.items():
+        if isinstance(v, dict):
+            out.update(_flat(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
 
 
 def plant_parameter_names() -> tuple[str, ...]:
@@ -204,6 +270,7 @@ class ExperimentConfig(_Model):
     plant: PlantConfig = Field(default_factory=PlantConfig)
     conditions: tuple[ConditionConfig, ...] = Field(default_factory=paper_conditions)
     sweep: dict[str, tuple[Any, ...]] = Field(default_factory=dict)
+    sensitivity: SensitivityConfig | None = None
     reference: ReferenceConfig = Field(default_factory=ReferenceConfig)
     workers: int = Field(2, ge=0, le=1024)
     output_dir: str = "results"
@@ -237,7 +304,7 @@ class ExperimentConfig(_Model):
             if not values:
                 raise ValueError(f"sweep '{key}' has no values")
             if key.split(".")[0] in ("name", "sweep", "workers", "output_dir", "seeds",
-                                     "reference"):
+                                     "reference", "sensitivity"):
                 raise ValueError(f"sweep '{key}': this key cannot be swept")
         return v
 
@@ -268,12 +335,24 @@ class ExperimentConfig(_Model):
 
     def batch_hash(self) -> str:
         """Hash of everything that decides which trials exist and what they compute."""
-        content = self.model_dump(
+        content = hashable(self.model_dump(
             mode="json", exclude={"workers", "output_dir", "description", "parameter_file"}
-        )
+        ))
         content["parameter_file_sha256"] = _file_sha256(self.parameter_path())
         content["protocol_version"] = PROTOCOL_VERSION
         return stable_hash(content)
+
+
+def hashable(content: dict[str, Any]) -> dict[str, Any]:
+    """A config dump without the optional sections left at their defaults (no sensitivity
+    study, no leaf override), so that a config without them keeps the hash it always had."""
+    out = dict(content)
+    if out.get("sensitivity", 0) is None:
+        out.pop("sensitivity")
+    plant = out.get("plant")
+    if isinstance(plant, dict) and plant.get("leaves", 0) == {}:
+        out["plant"] = {k: v for k, v in plant.items() if k != "leaves"}
+    return out
 
 
 def stable_hash(content: Any) -> str:
@@ -314,9 +393,64 @@ def validate_config(
     if cfg.parameter_file is not None:
         _check_parameter_file(Path(cfg.parameter_file), origin)
     _check_dataclass_sections(cfg, origin)
+    _check_plant_leaves(cfg, origin)
     _check_sweep_points(cfg, raw, origin)
     _check_reference(cfg, origin)
+    if cfg.sensitivity is not None:
+        cfg = _with_sensitivity(cfg, raw, origin)
     return cfg
+
+
+def _check_plant_leaves(cfg: ExperimentConfig, origin: str) -> None:
+    """Each ``[plant.leaves]`` key must be a scalar leaf of the parameter file, and the plant's
+    parameter checks (units, limits) must accept the file with the overrides."""
+    values = cfg.plant.leaf_values()
+    if not values:
+        return
+    from cosim.parameters import load_parameters
+    from models.biped_params import load_biped_parameters
+
+    path = cfg.parameter_path()
+    params = load_parameters(path)
+    for key in values:
+        where = f"{origin}: key 'plant.leaves.{key}'"
+        if key not in params:
+            raise ConfigError(f"{where}: not a leaf of the parameter file {path}")
+        value = params.value(key)
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ConfigError(f"{where}: only a scalar leaf can be overridden, its value in "
+                              f"{path} is {value!r}")
+    try:
+        load_biped_parameters(params.with_values(values))
+    except ParameterFileError as exc:
+        raise ConfigError(f"{origin}: key 'plant.leaves': the plant refuses the overrides "
+                          f"({exc})") from None
+
+
+def _with_sensitivity(cfg: ExperimentConfig, raw: dict[str, Any],
+                      origin: str) -> ExperimentConfig:
+    """The config with its ``[sensitivity]`` bounds resolved (the leaves' ranges filled in),
+    each bound checked as a config point, as a sweep value is; a sweep beside it is refused."""
+    assert cfg.sensitivity is not None
+    if cfg.sweep:
+        raise ConfigError(f"{origin}: keys 'sweep' and 'sensitivity': a sensitivity sample and "
+                          "a sweep cannot be combined; sample the swept key instead (add it to "
+                          "sensitivity.parameters with its bounds) or run one config per value")
+    sens = resolve(cfg.sensitivity, cfg.parameter_path(), origin)
+    for name, key in zip(sens.parameters, sens.config_keys(), strict=True):
+        for bound in sens.bounds[name]:
+            point = copy.deepcopy(raw)
+            point.pop("sensitivity", None)
+            apply_override(point, key, bound, origin=f"{origin}: sensitivity '{name}'")
+            try:
+                validate_config(point, origin)
+            except ConfigError as exc:
+                raise ConfigError(f"{origin}: key 'sensitivity.parameters': '{name}' at its "
+                                  f"bound {bound!r} is invalid: "
+                                  f"{str(exc).removeprefix(origin + ': ')}") from None
+    out = cfg.model_copy(update={"sensitivity": sens})
+    out._source = origin
+    return out
 
 
 def _check_parameter_file(path: Path, origin: str) -> None:

@@ -8,6 +8,10 @@ same maps). Sweep keys are dotted config keys; several keys give their Cartesian
 Each trial carries its own resolved config (one babbling type, one seed, the sweep values
 applied) and a stable hash of it; the trial id is readable and ends in that hash, so rerunning
 the same config finds the same ids, and a changed config gives new ones.
+
+A config with ``[sensitivity]`` has the distinct points of its SALib sample as its points
+instead of a sweep's (``experiments.sensitivity_config``): the sampled values are the trial's
+``sweep`` values (so the store has them), and its id names the point, ``morris7``.
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ from experiments.config import (
     ExperimentConfig,
     _file_sha256,
     apply_override,
+    hashable,
     stable_hash,
     validate_config,
 )
@@ -48,21 +53,18 @@ def expand(cfg: ExperimentConfig) -> list[TrialSpec]:
     the reference trials follow."""
     base = cfg.model_dump(mode="json")
     base.pop("sweep")
-    keys = sorted(cfg.sweep)
-    points = [
-        dict(zip(keys, combo, strict=True))
-        for combo in itertools.product(*(cfg.sweep[k] for k in keys))
-    ]
+    base.pop("sensitivity")
+    points, labels = _points(cfg)
     param_sha = _file_sha256(cfg.parameter_path())
     specs: list[TrialSpec] = []
-    for point in points:
+    for point, label in zip(points, labels, strict=True):
         for babbling in cfg.babbling.types:
             for seed in cfg.seeds:
                 trial_cfg = _trial_config(cfg, base, point, babbling, seed)
                 h = trial_hash(trial_cfg, param_sha)
                 specs.append(
                     TrialSpec(
-                        trial_id=_trial_id(babbling, seed, point, h),
+                        trial_id=_trial_id(babbling, seed, point, h, label),
                         index=len(specs),
                         babbling=babbling,
                         seed=seed,
@@ -73,6 +75,22 @@ def expand(cfg: ExperimentConfig) -> list[TrialSpec]:
                     )
                 )
     return specs + _reference_specs(cfg, base, specs, param_sha)
+
+
+def _points(cfg: ExperimentConfig) -> tuple[list[dict[str, Any]], list[str | None]]:
+    """The grid's points and their id labels: the sweep's Cartesian product (labelled by its
+    values), or the distinct points of the sensitivity sample (labelled ``<method><n>``)."""
+    if cfg.sensitivity is not None:
+        from experiments.sensitivity_config import trial_points
+
+        points = trial_points(cfg.sensitivity)
+        return points, [f"{cfg.sensitivity.method}{i}" for i in range(len(points))]
+    keys = sorted(cfg.sweep)
+    points = [
+        dict(zip(keys, combo, strict=True))
+        for combo in itertools.product(*(cfg.sweep[k] for k in keys))
+    ]
+    return points, [None] * len(points)
 
 
 def reference_picks(n_trials: int, wanted: int) -> list[int]:
@@ -110,9 +128,9 @@ def _reference_specs(
 
 def trial_hash(trial_cfg: ExperimentConfig, parameter_sha256: str) -> str:
     """Stable hash of everything that decides a trial's results (not its name or workers)."""
-    content = trial_cfg.model_dump(
+    content = hashable(trial_cfg.model_dump(
         mode="json", exclude={"name", "description", "workers", "output_dir", "parameter_file"}
-    )
+    ))
     content["parameter_file_sha256"] = parameter_sha256
     content["protocol_version"] = PROTOCOL_VERSION
     return stable_hash(content)
@@ -128,9 +146,13 @@ def _trial_config(
     return validate_config(raw, origin=cfg.source)
 
 
-def _trial_id(babbling: str, seed: int, point: dict[str, Any], h: str) -> str:
+def _trial_id(babbling: str, seed: int, point: dict[str, Any], h: str,
+              label: str | None = None) -> str:
     parts = [babbling, f"seed{seed}"]
-    parts += [f"{k.split('.')[-1]}{_short(v)}" for k, v in point.items()]
+    if label is not None:
+        parts.append(label)
+    else:
+        parts += [f"{k.split('.')[-1]}{_short(v)}" for k, v in point.items()]
     return "_".join(parts) + f"_{h[:10]}"
 
 

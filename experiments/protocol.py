@@ -111,7 +111,8 @@ def run_trial(
     report = progress or (lambda text: None)
     _limit_threads()
     cfg = spec.config
-    params = _parameters_as_hashed(spec)
+    known = _parameters_as_hashed(spec)
+    params = known.with_values(cfg.plant.leaf_values())  # [plant.leaves]: the plant's physics
     seeds = trial_seeds(spec.seed)
     phases = _Phases(checkpoints)
     cpu0 = time.process_time()
@@ -123,7 +124,7 @@ def run_trial(
     maps, training = phases.training(cfg, babble, seeds.maps)
     if trajectory is None:
         report("trajectory")
-        trajectory = phases.clock.time("trajectory", design, cfg, params)
+        trajectory = phases.clock.time("trajectory", design, cfg, known)
     tracks = {}
     for cond in cfg.conditions:
 
