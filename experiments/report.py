@@ -5,8 +5,10 @@ reference check's verdict (trials repeated on the other plant backend), the pape
 for one example trial (the first seed run with both babbling types), success rates with Wilson
 95 % intervals, successes made by stepping, speeds, spreads, a table of this run beside the
 paper's numbers, DFA tests, tracking errors, failed trials, and for sweep configs a success-rate
-and speed vs swept-parameter figure and a spread, path-deviation and hip-displacement one. The
-HTML is written last and atomically, so a report page never refers to figures that are not there.
+and speed vs swept-parameter figure and a spread, path-deviation and hip-displacement one. A run
+with ``[sensitivity]`` gets the sensitivity section (``experiments.sensitivity_report``) in place
+of the per-point tables and sweep figures. The HTML is written last and atomically, so a report
+page never refers to figures that are not there.
 """
 
 from __future__ import annotations
@@ -103,14 +105,18 @@ class _Sections:
         steps: list[tuple[str, Callable[[], None]]] = [
             ("summary", self._header),
             ("reference check", self._reference_check),
-            ("comparison with the paper", self._headline_table),
-            ("example figures", self._example_figures),
         ]
-        for point, groups in _by_sweep_point(self.s.groups):
-            label = f"trials at {_kv(point)}" if point else "all trials"
-            steps.append((label, functools.partial(self._point_section, point, groups)))
+        if self.s.config.get("sensitivity"):
+            steps += [("example figures", self._example_figures),
+                      ("sensitivity", self._sensitivity)]
+        else:
+            steps += [("comparison with the paper", self._headline_table),
+                      ("example figures", self._example_figures)]
+            for point, groups in _by_sweep_point(self.s.groups):
+                label = f"trials at {_kv(point)}" if point else "all trials"
+                steps.append((label, functools.partial(self._point_section, point, groups)))
+            steps.append(("sweep figures", self._sweep_figures))
         steps += [
-            ("sweep figures", self._sweep_figures),
             ("animation", self._animation),
             ("failed trials", self._failures),
         ]
@@ -289,6 +295,12 @@ class _Sections:
             "trials; a walk is the condition's success distance, 40 cm in the paper), each with "
             "a 95 % t interval.</p>"
         )
+
+    def _sensitivity(self) -> None:
+        from experiments.sensitivity_report import sensitivity_section
+
+        self.markdown.append(sensitivity_section(self.s.run_dir, self.parts.append,
+                                                 self._figure, markdown_table))
 
     def _animation(self) -> None:
         if not self.example or self.animation_s <= 0:

@@ -1,4 +1,5 @@
-"""Global sensitivity of the walking outcomes of a finished ``[sensitivity]`` run, per babbling type.
+"""Global sensitivity of the walking outcomes of a finished ``[sensitivity]`` run, per babbling
+type.
 
 From the run's store (``experiments.store``): the sample is rebuilt from the bound config (its
 bounds were resolved when the config was loaded, so the analysis does not read the parameter
