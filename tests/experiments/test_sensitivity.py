@@ -1,0 +1,135 @@
+"""The sensitivity analysis: on a real tiny Morris run (the store of run_batch), and the SALib
+wrappers on analytic functions whose ranking is known."""
+
+from __future__ import annotations
+
+import shutil
+import sqlite3
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from experiments.config import validate_config
+from experiments.sensitivity import (
+    SensitivityError,
+    Study,
+    analyse,
+    analyse_all,
+    load_study,
+    natural_only,
+    outcomes,
+)
+from experiments.sensitivity_config import sample
+from experiments.store import DB_NAME, ResultStore, TrialRow
+
+PATH_DEVIATION = next(o for o in outcomes() if o.name == "c2.path_deviation_m")
+
+
+@pytest.mark.slow
+def test_morris_indices_of_a_real_run_are_finite(tiny_sensitivity_run: Path):
+    study = load_study(tiny_sensitivity_run)
+    indices = analyse_all(study)
+    assert {ix.kind for ix in indices} == {"naive", "natural"}
+    assert len(indices) == len(outcomes()) * 2
+    for ix in indices:
+        assert ix.parameters == ("tendon.stiffness", "ground.friction_coefficient")
+        assert np.all(np.isfinite(ix.main)) and np.all(np.isfinite(ix.main_conf))
+        assert ix.spread is not None and np.all(np.isfinite(ix.spread))
+
+
+@pytest.mark.slow
+def test_the_sampled_physics_changes_the_outcomes_of_a_real_run(tiny_sensitivity_run: Path):
+    study = load_study(tiny_sensitivity_run)
+    for kind in study.kinds:
+        assert np.ptp(study.values(PATH_DEVIATION, kind)) > 0.0
+        assert analyse(study, PATH_DEVIATION, kind).main.max() > 0.0
+
+
+@pytest.mark.slow
+def test_natural_only_shares_cover_every_sample_row_per_parameter(tiny_sensitivity_run: Path):
+    study = load_study(tiny_sensitivity_run)
+    for chart in natural_only(study, 2):
+        assert chart.counts.sum() == len(study.x)
+        assert np.all((np.nan_to_num(chart.shares) >= 0) & (np.nan_to_num(chart.shares) <= 1))
+
+
+def _copy(run_dir: Path, tmp_path: Path) -> Path:
+    dst = tmp_path / run_dir.name
+    shutil.copytree(run_dir, dst)
+    return dst
+
+
+@pytest.mark.slow
+def test_a_failed_trial_is_named(tiny_sensitivity_run: Path, tmp_path: Path):
+    run = _copy(tiny_sensitivity_run, tmp_path)
+    with ResultStore(run) as store:
+        victim = store.trials()[3].trial_id
+        store.mark_failed(victim, "RuntimeError: the plant diverged", None)
+    with pytest.raises(SensitivityError, match=rf"trial {victim} \(sample row \d+\) is failed: "
+                                               "RuntimeError: the plant diverged"):
+        load_study(run)
+
+
+@pytest.mark.slow
+def test_a_missing_trial_is_named(tiny_sensitivity_run: Path, tmp_path: Path):
+    run = _copy(tiny_sensitivity_run, tmp_path)
+    with sqlite3.connect(run / DB_NAME) as db:
+        db.execute("DELETE FROM trials WHERE babbling = 'natural' AND trial_id LIKE '%morris1_%'")
+    db.close()
+    with pytest.raises(SensitivityError, match=r"no trial for sample row \d+ \(natural, seed 0, "
+                                               r"plant\.leaves\.tendon\.stiffness = "):
+        load_study(run)
+
+
+@pytest.mark.slow
+def test_a_run_without_sensitivity_is_refused(tiny_sweep_run: Path):
+    with pytest.raises(SensitivityError, match=r"has no \[sensitivity\] section"):
+        load_study(tiny_sweep_run)
+
+
+# -- the wrappers on analytic functions ---------------------------------------------------------
+def _analytic_study(method: str, f, **section: object) -> Study:
+    """A Study whose 'trials' carry f(x) as their Condition 2 path deviation (both legs)."""
+    cfg = validate_config({"name": "a", "sensitivity": {
+        "method": method, "parameters": ["tendon.stiffness", "tendon.damping", "tendon.slack"],
+        **section}}, origin="a.toml")
+    sens = cfg.sensitivity
+    x = sample(sens)
+    lo = np.array([sens.bounds[p][0] for p in sens.parameters])
+    hi = np.array([sens.bounds[p][1] for p in sens.parameters])
+    y = f((x - lo) / (hi - lo))
+    rows = [[_row(i, float(v))] for i, v in enumerate(y)]
+    return Study(Path("analytic"), sens, x, ("natural",), (0,), (2,), {"natural": rows})
+
+
+def _row(i: int, value: float) -> TrialRow:
+    return TrialRow(trial_id=f"t{i}", index=i, config_hash="", seed=0, babbling="natural",
+                    sweep={}, config={}, versions={}, status="done", error=None,
+                    metrics={"c2.path_deviation_l": value, "c2.path_deviation_r": value},
+                    durations={}, attempts=1, worker=None, created_at="", started_at=None,
+                    finished_at=None)
+
+
+def test_morris_wrapper_ranks_an_analytic_function_by_its_slopes():
+    study = _analytic_study("morris", lambda u: 10 * u[:, 0] + 1 * u[:, 1] + 0 * u[:, 2],
+                            trajectories=10)
+    ix = analyse(study, PATH_DEVIATION, "natural")
+    assert list(ix.ranked) == [0, 1, 2]
+    assert ix.main == pytest.approx([10.0, 1.0, 0.0], abs=1e-9)
+    assert ix.spread == pytest.approx([0.0, 0.0, 0.0], abs=1e-9)
+
+
+def test_sobol_wrapper_gives_first_and_total_order_of_an_analytic_function():
+    study = _analytic_study("sobol", lambda u: u[:, 0] + 0.1 * u[:, 1], base_samples=256)
+    ix = analyse(study, PATH_DEVIATION, "natural")
+    assert ix.total is not None and ix.total_conf is not None
+    assert list(ix.ranked) == [0, 1, 2]
+    assert ix.main[0] == pytest.approx(1 / 1.01, abs=0.1)
+    assert ix.total[2] == pytest.approx(0.0, abs=0.02)
+
+
+def test_a_constant_outcome_has_no_sobol_indices():
+    study = _analytic_study("sobol", lambda u: 0 * u[:, 0], base_samples=8)
+    ix = analyse(study, PATH_DEVIATION, "natural")
+    assert ix.constant and np.all(np.isnan(ix.main))
