@@ -23,6 +23,7 @@ nav:
   - FMU export and runtime: fmu-export.md
   - Experiment configs: configs.md
   - Calibrating the plant: calibration.md
+  - Sensitivity studies: sensitivity.md
   - Batches on a Dask cluster: dask.md
   - Results: results.md
   - The study and the paper: study.md
