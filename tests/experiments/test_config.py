@@ -228,6 +228,62 @@ def test_every_plant_key_the_config_accepts_is_a_parameter_the_plant_takes():
         BipedPlant("plant", backnd=1.0)
 
 
+def test_plant_leaves_nested_and_flat_spellings_are_one_override(tmp_path):
+    nested = load_config(write(tmp_path, 'name = "x"\n[plant.leaves.carriage]\n'
+                                         'viscous_friction = 1.5\n'))
+    flat = load_config(write(tmp_path, 'name = "x"\n[plant.leaves]\n'
+                                       '"carriage.viscous_friction" = 1.5\n'))
+    assert nested.plant.leaf_values() == flat.plant.leaf_values() == {
+        "carriage.viscous_friction": 1.5}
+    assert nested.batch_hash() == flat.batch_hash()
+
+
+def test_an_unknown_plant_leaf_is_refused_naming_it(tmp_path):
+    path = write(tmp_path, 'name = "x"\n[plant.leaves.carriage]\nviscus_friction = 1.5\n')
+    with pytest.raises(ConfigError, match=r"cfg\.toml: key 'plant\.leaves\.carriage\."
+                                          r"viscus_friction': not a leaf of the parameter file"):
+        load_config(path)
+
+
+def test_a_plant_leaf_given_twice_is_refused(tmp_path):
+    path = write(tmp_path, 'name = "x"\n[plant.leaves]\n"tendon.slack" = 0.001\n'
+                           '[plant.leaves.tendon]\nslack = 0.002\n')
+    with pytest.raises(ConfigError, match=r"key 'plant\.leaves': 'tendon\.slack' is given twice"):
+        load_config(path)
+
+
+def test_a_plant_leaf_the_plant_refuses_is_named(tmp_path):
+    path = write(tmp_path, 'name = "x"\n[plant.leaves.carriage]\nfriction_velocity = 0.0\n')
+    with pytest.raises(ConfigError, match=r"key 'plant\.leaves': the plant refuses the overrides"
+                                          r".*carriage\.friction_velocity"):
+        load_config(path)
+
+
+@pytest.mark.slow
+def test_plant_leaves_reach_the_plant(tmp_path):
+    from cosim.parameters import load_parameters
+    from experiments.protocol import make_plant
+
+    cfg = load_config(write(tmp_path, 'name = "x"\n[plant]\nbackend = "compiled"\n'
+                                      '[plant.leaves.carriage]\nviscous_friction = 2.5\n'))
+    params = load_parameters(cfg.parameter_path()).with_values(cfg.plant.leaf_values())
+    plant = make_plant(cfg, params)
+    plant.enter_initialization_mode(0.0)
+    plant.exit_initialization_mode()
+    try:
+        assert plant.physical_parameters.carriage_viscous_friction == 2.5
+    finally:
+        plant.terminate()
+
+
+def test_a_config_without_leaves_or_sensitivity_hashes_without_them(tmp_path):
+    from experiments.config import hashable
+
+    cfg = load_config(write(tmp_path, 'name = "x"\n'))
+    content = hashable(cfg.model_dump(mode="json"))
+    assert "sensitivity" not in content and "leaves" not in content["plant"]
+
+
 def test_all_unknown_keys_are_named_on_one_line(tmp_path):
     path = write(tmp_path, 'name = "x"\nseed = [1]\n[babbling]\nduraton_s = 3.0\n')
     with pytest.raises(ConfigError) as caught:
