@@ -146,8 +146,8 @@ class PlantConfig(BaseModel):
 
     ``leaves`` sets leaves of the parameter file for the plant only (``[plant.leaves.carriage]
     viscous_friction = 1.0``, or the flat ``"carriage.viscous_friction" = 1.0``): physics the
-    controller does not know, so the trajectory is still designed from the file. A unit
-    parameter override (``tendon_stiffness = ...``) is applied on top of the leaves.
+    controller does not know, so the trajectory is still designed from the file. A leaf and a
+    plant parameter override (``tendon_stiffness = ...``) of the same quantity are refused.
     """
 
     model_config = ConfigDict(extra="allow", frozen=True)
@@ -425,6 +425,27 @@ def _check_plant_leaves(cfg: ExperimentConfig, origin: str) -> None:
     except ParameterFileError as exc:
         raise ConfigError(f"{origin}: key 'plant.leaves': the plant refuses the overrides "
                           f"({exc})") from None
+    _check_leaves_beside_overrides(cfg, params, origin)
+
+
+def _check_leaves_beside_overrides(cfg: ExperimentConfig, params: Any, origin: str) -> None:
+    """A leaf that changes a quantity a ``[plant]`` parameter override also sets would be
+    overridden in turn, silently: refused, naming both."""
+    overrides = cfg.plant.overrides()
+    if not overrides:
+        return
+    from models.biped import UNIT_PARAMETERS
+    from models.biped_params import load_biped_parameters
+
+    base = load_biped_parameters(params)
+    for key, value in cfg.plant.leaf_values().items():
+        changed = load_biped_parameters(params.with_values({key: value}))
+        for name in overrides:
+            field = UNIT_PARAMETERS[name][0] if name in UNIT_PARAMETERS else None
+            if field is not None and getattr(changed, field) != getattr(base, field):
+                raise ConfigError(f"{origin}: key 'plant.leaves.{key}': the plant parameter "
+                                  f"override 'plant.{name}' sets the same quantity and would "
+                                  "win; give it in one place")
 
 
 def _with_sensitivity(cfg: ExperimentConfig, raw: dict[str, Any],

@@ -259,6 +259,14 @@ def test_a_plant_leaf_the_plant_refuses_is_named(tmp_path):
         load_config(path)
 
 
+def test_a_plant_leaf_beside_an_override_of_the_same_quantity_is_refused(tmp_path):
+    path = write(tmp_path, 'name = "x"\n[plant]\ntendon_stiffness = 9000.0\n'
+                           '[plant.leaves.tendon]\nstiffness = 30000.0\n')
+    with pytest.raises(ConfigError, match=r"key 'plant\.leaves\.tendon\.stiffness': the plant "
+                                          r"parameter override 'plant\.tendon_stiffness'"):
+        load_config(path)
+
+
 @pytest.mark.slow
 def test_plant_leaves_reach_the_plant(tmp_path):
     from cosim.parameters import load_parameters
