@@ -3,14 +3,19 @@ wrappers on analytic functions whose ranking is known."""
 
 from __future__ import annotations
 
+import math
 import shutil
 import sqlite3
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 
 from experiments.config import validate_config
+from experiments.grid import expand
+from experiments.protocol import design
+from experiments.runner import run_batch, run_inline
 from experiments.sensitivity import (
     SensitivityError,
     Study,
@@ -22,6 +27,8 @@ from experiments.sensitivity import (
 )
 from experiments.sensitivity_config import sample
 from experiments.store import DB_NAME, ResultStore, TrialRow
+
+from .conftest import TINY_SENSITIVITY, tiny_config
 
 PATH_DEVIATION = next(o for o in outcomes() if o.name == "c2.path_deviation_m")
 
@@ -52,6 +59,33 @@ def test_natural_only_shares_cover_every_sample_row_per_parameter(tiny_sensitivi
     for chart in natural_only(study, 2):
         assert chart.counts.sum() == len(study.x)
         assert np.all((np.nan_to_num(chart.shares) >= 0) & (np.nan_to_num(chart.shares) <= 1))
+
+
+def _stored(value: Any) -> Any:
+    """A metric as the store gives it back: NaN as None, tuples as lists."""
+    if isinstance(value, dict):
+        return {k: _stored(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_stored(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+@pytest.mark.slow
+def test_the_same_config_resumes_and_a_trial_rerun_serially_gives_the_stored_metrics(
+        tiny_sensitivity_run: Path):
+    cfg = tiny_config(seeds=[0], sensitivity=TINY_SENSITIVITY, **{"plant.backend": "compiled"})
+    again = run_batch(cfg, workers=2, out=tiny_sensitivity_run.parent, show_progress=False)
+    assert (again.ran, again.skipped) == (0, again.total)
+    with ResultStore(tiny_sensitivity_run) as store:
+        stored = {r.trial_id: r.metrics for r in store.trials()}
+    specs = [s for s in expand(cfg) if s.babbling == "natural"][:2]
+    done = [ev for ev in run_inline(specs, lambda s: design(s.config)) if ev.kind == "done"]
+    assert len(done) == 2
+    for ev in done:
+        assert ev.result is not None
+        assert _stored(ev.result.metrics) == stored[ev.trial_id], ev.trial_id
 
 
 def _copy(run_dir: Path, tmp_path: Path) -> Path:
