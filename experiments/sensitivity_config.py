@@ -30,7 +30,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from cosim.errors import ParameterFileError
-from cosim.parameters import load_parameters
+from cosim.parameters import ParameterSet, load_parameters
 from experiments.errors import ConfigError
 
 LEAF_PREFIX = "plant.leaves."
@@ -121,7 +121,7 @@ def resolve(sens: SensitivityConfig, parameter_path: Path, origin: str) -> Sensi
     return sens.model_copy(update={"bounds": bounds})
 
 
-def _leaf_bounds(params, leaf: str, explicit: tuple[float, float] | None, where: str,
+def _leaf_bounds(params: ParameterSet, leaf: str, explicit: tuple[float, float] | None, where: str,
                  parameter_path: Path) -> tuple[float, float]:
     try:
         q = params.quantity(leaf)
