@@ -89,13 +89,17 @@ class SensitivityConfig(BaseModel):
                 "bounds": [list(self.bounds[p]) for p in self.parameters]}
 
 
+CONFIG_SECTIONS = ("control_step_s", "babbling", "training", "trajectory", "tracking", "plant",
+                   "conditions")
+"""The config fields a sampled config key may start with (every field of ExperimentConfig that
+decides what a trial computes); a parameter starting with anything else is a leaf."""
+
+
 def config_key(parameter: str) -> str:
     """The config key of a sensitivity parameter: a config key as it is, a parameter-file leaf
     as the plant's leaf override ``plant.leaves.<leaf>``."""
-    from experiments.config import ExperimentConfig
-
     head = parameter.split(".", 1)[0].split("[", 1)[0]
-    return parameter if head in ExperimentConfig.model_fields else LEAF_PREFIX + parameter
+    return parameter if head in CONFIG_SECTIONS else LEAF_PREFIX + parameter
 
 
 def resolve(sens: SensitivityConfig, parameter_path: Path, origin: str) -> SensitivityConfig:

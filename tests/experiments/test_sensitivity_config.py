@@ -12,7 +12,13 @@ from cosim.parameters import load_parameters
 from experiments.config import ExperimentConfig, load_config, validate_config
 from experiments.errors import ConfigError
 from experiments.grid import expand
-from experiments.sensitivity_config import sample, sample_points, trial_points
+from experiments.sensitivity_config import (
+    CONFIG_SECTIONS,
+    config_key,
+    sample,
+    sample_points,
+    trial_points,
+)
 from models import PAPER_BIPED
 
 CONFIGS = Path(__file__).resolve().parents[2] / "experiments" / "configs"
@@ -26,6 +32,14 @@ def config(sensitivity: dict, **extra: object) -> ExperimentConfig:
 def morris(**extra: object) -> dict:
     return {"parameters": ["tendon.stiffness", "carriage.viscous_friction"], "trajectories": 3,
             **extra}
+
+
+def test_config_sections_are_the_fields_of_a_trial_config_that_decide_its_results():
+    fixed = {"name", "description", "seeds", "parameter_file", "sweep", "sensitivity",
+             "reference", "workers", "output_dir"}
+    assert set(CONFIG_SECTIONS) == set(ExperimentConfig.model_fields) - fixed
+    assert config_key("conditions[id=3].hip_height_m") == "conditions[id=3].hip_height_m"
+    assert config_key("tendon.slack") == "plant.leaves.tendon.slack"
 
 
 def test_the_sample_is_the_same_for_the_same_seed_and_differs_for_another():
