@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
+import numpy as np
 import pytest
 
 from experiments.config import ExperimentConfig, load_config
@@ -51,3 +53,32 @@ def tiny_sensitivity_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     summary = run_batch(cfg, workers=2, out=out, show_progress=False)
     assert summary.failed == 0, summary.counts
     return summary.run_dir
+
+
+def analytic_study(method: str, f: Any, **section: object) -> Any:
+    """A sensitivity Study whose 'trials' carry f(u) as their Condition 2 path deviation (both
+    legs), u the sample in [0, 1] per parameter: a known ranking for the analysis wrappers."""
+    from experiments.config import validate_config
+    from experiments.sensitivity import Study
+    from experiments.sensitivity_config import sample
+
+    cfg = validate_config({"name": "a", "sensitivity": {
+        "method": method, "parameters": ["tendon.stiffness", "tendon.damping", "tendon.slack"],
+        **section}}, origin="a.toml")
+    sens = cfg.sensitivity
+    x = sample(sens)
+    lo = np.array([sens.bounds[p][0] for p in sens.parameters])
+    hi = np.array([sens.bounds[p][1] for p in sens.parameters])
+    y = f((x - lo) / (hi - lo))
+    rows = [[_row(i, float(v))] for i, v in enumerate(y)]
+    return Study(Path("analytic"), sens, x, ("natural",), (0,), (2,), {"natural": rows})
+
+
+def _row(i: int, value: float) -> Any:
+    from experiments.store import TrialRow
+
+    return TrialRow(trial_id=f"t{i}", index=i, config_hash="", seed=0, babbling="natural",
+                    sweep={}, config={}, versions={}, status="done", error=None,
+                    metrics={"c2.path_deviation_l": value, "c2.path_deviation_r": value},
+                    durations={}, attempts=1, worker=None, created_at="", started_at=None,
+                    finished_at=None)

@@ -12,23 +12,20 @@ from typing import Any
 import numpy as np
 import pytest
 
-from experiments.config import validate_config
 from experiments.grid import expand
 from experiments.protocol import design
 from experiments.runner import run_batch, run_inline
 from experiments.sensitivity import (
     SensitivityError,
-    Study,
     analyse,
     analyse_all,
     load_study,
     natural_only,
     outcomes,
 )
-from experiments.sensitivity_config import sample
-from experiments.store import DB_NAME, ResultStore, TrialRow
+from experiments.store import DB_NAME, ResultStore
 
-from .conftest import TINY_SENSITIVITY, tiny_config
+from .conftest import TINY_SENSITIVITY, analytic_study, tiny_config
 
 PATH_DEVIATION = next(o for o in outcomes() if o.name == "c2.path_deviation_m")
 
@@ -123,30 +120,8 @@ def test_a_run_without_sensitivity_is_refused(tiny_sweep_run: Path):
 
 
 # -- the wrappers on analytic functions ---------------------------------------------------------
-def _analytic_study(method: str, f, **section: object) -> Study:
-    """A Study whose 'trials' carry f(x) as their Condition 2 path deviation (both legs)."""
-    cfg = validate_config({"name": "a", "sensitivity": {
-        "method": method, "parameters": ["tendon.stiffness", "tendon.damping", "tendon.slack"],
-        **section}}, origin="a.toml")
-    sens = cfg.sensitivity
-    x = sample(sens)
-    lo = np.array([sens.bounds[p][0] for p in sens.parameters])
-    hi = np.array([sens.bounds[p][1] for p in sens.parameters])
-    y = f((x - lo) / (hi - lo))
-    rows = [[_row(i, float(v))] for i, v in enumerate(y)]
-    return Study(Path("analytic"), sens, x, ("natural",), (0,), (2,), {"natural": rows})
-
-
-def _row(i: int, value: float) -> TrialRow:
-    return TrialRow(trial_id=f"t{i}", index=i, config_hash="", seed=0, babbling="natural",
-                    sweep={}, config={}, versions={}, status="done", error=None,
-                    metrics={"c2.path_deviation_l": value, "c2.path_deviation_r": value},
-                    durations={}, attempts=1, worker=None, created_at="", started_at=None,
-                    finished_at=None)
-
-
 def test_morris_wrapper_ranks_an_analytic_function_by_its_slopes():
-    study = _analytic_study("morris", lambda u: 10 * u[:, 0] + 1 * u[:, 1] + 0 * u[:, 2],
+    study = analytic_study("morris", lambda u: 10 * u[:, 0] + 1 * u[:, 1] + 0 * u[:, 2],
                             trajectories=10)
     ix = analyse(study, PATH_DEVIATION, "natural")
     assert list(ix.ranked) == [0, 1, 2]
@@ -155,7 +130,7 @@ def test_morris_wrapper_ranks_an_analytic_function_by_its_slopes():
 
 
 def test_sobol_wrapper_gives_first_and_total_order_of_an_analytic_function():
-    study = _analytic_study("sobol", lambda u: u[:, 0] + 0.1 * u[:, 1], base_samples=256)
+    study = analytic_study("sobol", lambda u: u[:, 0] + 0.1 * u[:, 1], base_samples=256)
     ix = analyse(study, PATH_DEVIATION, "natural")
     assert ix.total is not None and ix.total_conf is not None
     assert list(ix.ranked) == [0, 1, 2]
@@ -164,6 +139,6 @@ def test_sobol_wrapper_gives_first_and_total_order_of_an_analytic_function():
 
 
 def test_a_constant_outcome_has_no_sobol_indices():
-    study = _analytic_study("sobol", lambda u: 0 * u[:, 0], base_samples=8)
+    study = analytic_study("sobol", lambda u: 0 * u[:, 0], base_samples=8)
     ix = analyse(study, PATH_DEVIATION, "natural")
     assert ix.constant and np.all(np.isnan(ix.main))

@@ -8,7 +8,13 @@ from pathlib import Path
 import pytest
 
 from experiments.report import write_report
+from experiments.sensitivity import analyse, outcomes
+from experiments.sensitivity_report import indices_figure, ranking_rows
 from experiments.store import ResultStore
+
+from .conftest import analytic_study
+
+PATH_DEVIATION = next(o for o in outcomes() if o.name == "c2.path_deviation_m")
 
 
 @pytest.mark.slow
@@ -38,3 +44,24 @@ def test_the_section_names_the_failed_trial_instead_of_indices(
         encoding="utf-8")
     assert f"No sensitivity analysis: trial {victim}" in text
     assert "sensitivity_indices.png" not in text
+
+
+def test_a_sobol_ranking_table_orders_by_total_order_with_intervals():
+    study = analytic_study("sobol", lambda u: u[:, 1] + 0.2 * u[:, 0], base_samples=64)
+    of = [analyse(study, PATH_DEVIATION, "natural")]
+    head, rows = ranking_rows(of)
+    assert head == ["parameter", "natural rank", "natural S1", "natural ST"]
+    assert [r[0] for r in rows] == ["tendon.damping", "tendon.stiffness", "tendon.slack"]
+    assert [r[1] for r in rows] == ["1", "2", "3"]
+    assert all(" ± " in r[2] and " ± " in r[3] for r in rows)
+
+
+def test_the_index_chart_has_a_panel_per_outcome_with_error_bars():
+    study = analytic_study("morris", lambda u: 3 * u[:, 0] + u[:, 1], trajectories=4)
+    fig = indices_figure([analyse(study, PATH_DEVIATION, "natural")])
+    ax = fig.axes[0]
+    assert ax.get_title() == "C2 path deviation"
+    from matplotlib.container import BarContainer
+
+    [bars] = [c for c in ax.containers if isinstance(c, BarContainer)]
+    assert len(bars.patches) == 3 and bars.errorbar is not None
