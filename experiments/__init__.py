@@ -25,6 +25,10 @@ _LAZY: dict[str, str] = {
     "TrialRow": "experiments.store",
     "BatchSummary": "experiments.runner",
     "run_batch": "experiments.runner",
+    "SensitivityConfig": "experiments.sensitivity_config",
+    "SensitivityError": "experiments.sensitivity",
+    "load_study": "experiments.sensitivity",
+    "analyse_all": "experiments.sensitivity",
 }
 
 __all__ = sorted(_LAZY)
