@@ -15,7 +15,9 @@ averaged over the seeds of that row. Then, per outcome and babbling type:
 Outcomes, of Conditions 2 and 3 (``c<k>.*`` metrics of ``experiments.protocol``): ``success`` and
 ``stepped`` (0/1), ``speed_cm_s`` (the success distance over the time to reach it, the stored
 ``speed_m_s``; without success, the largest displacement over the time limit) and
-``path_deviation_m`` (RMS foot distance to the path, mean of the two legs).
+``path_deviation_m`` (RMS foot distance to the path, mean of the two legs); and the success of
+the perfect-map bound, ``perfect_map.c<k>.success`` (the plant's own inverse map, the same for
+both babbling types): whether the plant at that point can walk the path at all.
 
 Where natural walks and naive does not: per condition and parameter, the share of the
 (point, seed) pairs in each bin of the parameter's range where natural babbling succeeds and
@@ -33,6 +35,7 @@ from typing import Any
 import numpy as np
 
 from experiments.errors import ReportError
+from experiments.protocol import PERFECT_MAP
 from experiments.sensitivity_config import SensitivityConfig, sample, sample_points
 from experiments.store import ResultStore, TrialRow
 
@@ -90,6 +93,9 @@ def outcomes(conditions: tuple[int, ...] = CONDITIONS) -> tuple[Outcome, ...]:
             Outcome(f"c{c}.stepped", f"C{c} stepped", "0/1", _flag(f"c{c}.stepped")),
             Outcome(f"c{c}.path_deviation_m", f"C{c} path deviation", "m", _path_deviation(c)),
         ]
+    for c in conditions:
+        bound = f"{PERFECT_MAP}.c{c}.success"
+        out.append(Outcome(bound, f"C{c} success, perfect map", "0/1", _flag(bound)))
     return tuple(out)
 
 
