@@ -16,6 +16,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from experiments import figures
+from experiments.protocol import PERFECT_MAP
 from experiments.sensitivity import (
     Indices,
     NaturalOnly,
@@ -46,6 +47,9 @@ def sensitivity_section(run_dir: str | Path, add_html: AddHtml, add_figure: AddF
     indices = analyse_all(study)
     add_html(f"<p>{html.escape(_describe(study))}</p>")
     md = [f"## Global sensitivity\n\n{_describe(study)}"]
+    head, rows = walk_share_rows(study)
+    add_html("<h3>How often it walks over the sample</h3>" + _html_table(head, rows))
+    md.append(f"### How often it walks over the sample\n\n{markdown_table(head, rows)}")
     for outcome in dict.fromkeys(ix.outcome.name for ix in indices):
         of = [ix for ix in indices if ix.outcome.name == outcome]
         head, rows = ranking_rows(of)
@@ -61,6 +65,20 @@ def sensitivity_section(run_dir: str | Path, add_html: AddHtml, add_figure: AddF
                        f"Condition {cid}: share of points where natural babbling walks and "
                        "naive does not, by parameter bin")
     return "\n\n".join(md)
+
+
+def walk_share_rows(study: Study) -> tuple[list[str], list[list[str]]]:
+    """Per condition and babbling type, the share of the sample's (row, seed) pairs that walked,
+    by stepping, and with the perfect-map bound (the plant's own inverse map)."""
+    head = ["condition", "babbling", "success", "stepped", "perfect map success"]
+    rows = []
+    for cid in study.conditions:
+        for kind in study.kinds:
+            trials = [r for row in study.trials[kind] for r in row]
+            cells = [f"c{cid}.success", f"c{cid}.stepped", f"{PERFECT_MAP}.c{cid}.success"]
+            rows.append([f"Condition {cid}", kind] + [
+                f"{sum(bool(r.metrics.get(c)) for r in trials)}/{len(trials)}" for c in cells])
+    return head, rows
 
 
 def _describe(study: Study) -> str:

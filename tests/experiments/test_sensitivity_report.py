@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import shutil
 from pathlib import Path
 
@@ -30,6 +31,7 @@ def test_the_report_of_a_sensitivity_run_has_the_ranking_and_its_charts(
     tables = (tmp_path / "tables.md").read_text(encoding="utf-8")
     assert "### C2 path deviation (m)" in tables and "natural mu*" in tables
     assert "| tendon.stiffness |" in tables and "All trials at" not in text
+    assert re.search(r"\| Condition 2 \| natural \| \d/6 \| \d/6 \| \d/6 \|", tables)
 
 
 @pytest.mark.slow
