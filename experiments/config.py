@@ -353,16 +353,10 @@ class ExperimentConfig(_Model):
             return ()
         return self.refinement.conditions or tuple(c.id for c in self.conditions)
 
-    def inactive_sections(self) -> set[str]:
-        """Sections left out of the hashes: ``refinement`` with ``rounds = 0`` computes nothing,
-        so a config with it hashes as the same config without the section."""
-        return {"refinement"} if self.refinement.rounds == 0 else set()
-
     def batch_hash(self) -> str:
         """Hash of everything that decides which trials exist and what they compute."""
         content = hashable(self.model_dump(
-            mode="json", exclude={"workers", "output_dir", "description", "parameter_file",
-                                  *self.inactive_sections()}
+            mode="json", exclude={"workers", "output_dir", "description", "parameter_file"}
         ))
         content["parameter_file_sha256"] = _file_sha256(self.parameter_path())
         content["protocol_version"] = PROTOCOL_VERSION
@@ -370,9 +364,13 @@ class ExperimentConfig(_Model):
 
 
 def hashable(content: dict[str, Any]) -> dict[str, Any]:
-    """A config dump without the optional sections left at their defaults (no sensitivity
-    study, no leaf override), so that a config without them keeps the hash it always had."""
+    """A config dump without the optional sections that compute nothing (no sensitivity study,
+    no leaf override, refinement with ``rounds = 0``), so that a config with them hashes as the
+    same config without them."""
     out = dict(content)
+    refinement = out.get("refinement")
+    if isinstance(refinement, dict) and refinement.get("rounds") == 0:
+        out.pop("refinement")
     if out.get("sensitivity", 0) is None:
         out.pop("sensitivity")
     plant = out.get("plant")

@@ -129,8 +129,7 @@ def _reference_specs(
 def trial_hash(trial_cfg: ExperimentConfig, parameter_sha256: str) -> str:
     """Stable hash of everything that decides a trial's results (not its name or workers)."""
     content = hashable(trial_cfg.model_dump(
-        mode="json", exclude={"name", "description", "workers", "output_dir", "parameter_file",
-                              *trial_cfg.inactive_sections()}
+        mode="json", exclude={"name", "description", "workers", "output_dir", "parameter_file"}
     ))
     content["parameter_file_sha256"] = parameter_sha256
     content["protocol_version"] = PROTOCOL_VERSION

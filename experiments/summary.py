@@ -413,8 +413,8 @@ def summary_document(summary: RunSummary) -> dict[str, Any]:
     ``success_rate``, ``speed_m_s``, ``speeds_m_s``, ``dfa_alpha``, ``dfa_alphas``, and the
     means ``rmse_q_hip_rad``, ``rmse_q_knee_rad``, ``foot_rmse_m``, ``path_deviation_m``,
     ``max_displacement_m``; a DFA test is ``from``, ``to``, ``test``, ``statistic``,
-    ``p_value``, ``n_from``, ``n_to``. A run with the refinement arm has ``refinement`` too:
-    its learning curves (:func:`experiments.refinement_summary.curves_document`).
+    ``p_value``, ``n_from``, ``n_to``. (For a run with the refinement arm, ``tendon-cosim
+    summary`` adds ``refinement``: :func:`experiments.refinement_summary.curves_document`.)
     """
     from experiments import paper_reference
 
@@ -431,18 +431,7 @@ def summary_document(summary: RunSummary) -> dict[str, Any]:
             for r in paper_reference.comparison_rows()
         ],
         "failed": [{"trial_id": t, "error": last_line(e)} for t, e in summary.failed],
-        **_refinement_document(summary),
     }
-
-
-def _refinement_document(summary: RunSummary) -> dict[str, Any]:
-    """``{"refinement": curves}`` for a run with the refinement arm, else nothing."""
-    from experiments import refinement_summary as rs
-
-    if not rs.has_refinement(summary.rows):
-        return {}
-    return {"refinement": rs.curves_document(rs.learning_curves(summary),
-                                             summary.condition_names)}
 
 
 def _reference_document(check: ReferenceCheck | None) -> dict[str, Any] | None:

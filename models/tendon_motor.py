@@ -153,7 +153,14 @@ class _Backend:
         self.fmin, self.fmax, self.tanh, self.where = fmin, fmax, tanh, where
 
 
-_CASADI = _Backend(ca.fmin, ca.fmax, ca.tanh, lambda c, a, b: ca.if_else(c, a, b))
+def _casadi_smooth_sign(x: Any) -> Any:
+    """:func:`models.tendon_motor_law.smooth_sign` in CasADi, operation for operation (tanh from
+    one exp), so that the generated C gives the compiled law's numbers bit for bit."""
+    t = ca.exp(-2.0 * ca.fabs(x))
+    return ca.sign(x) * ((1.0 - t) / (1.0 + t))
+
+
+_CASADI = _Backend(ca.fmin, ca.fmax, _casadi_smooth_sign, lambda c, a, b: ca.if_else(c, a, b))
 
 
 def _equations(b: _Backend, x: Sequence[Any], u: Sequence[Any], p: Sequence[Any],

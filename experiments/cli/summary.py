@@ -11,7 +11,8 @@ sweep point and condition, no interval).
 - ``csv``: one row per babbling type x sweep point x condition, SI units, a column per swept key
   (see :data:`CSV_COLUMNS`); an undefined number is an empty cell; the bound's rows have
   ``babbling`` = ``perfect map`` (one row per condition and sweep point).
-- ``json``: :func:`experiments.summary.summary_document`, keys documented there, SI units.
+- ``json``: :func:`experiments.summary.summary_document`, keys documented there, SI units;
+  with the refinement arm's learning curves under ``refinement`` when the run has them.
 
 ``--claims``: instead, the paper's claims judged on the run (:mod:`experiments.claims`): a table,
 CSV of the same cells, or :func:`experiments.claims.claims_document` as JSON.
@@ -54,11 +55,22 @@ def summary(run_dir: Path, fmt: str, show_claims: bool) -> None:
     if show_claims:
         click.echo(_claims(run, fmt), nl=fmt != "csv")
     elif fmt == "json":
-        click.echo(json.dumps(summary_document(run), indent=2, allow_nan=False))
+        click.echo(json.dumps(_document(run), indent=2, allow_nan=False))
     elif fmt == "csv":
         click.echo(_csv(summary_document(run)), nl=False)
     else:
         click.echo(_text(run))
+
+
+def _document(run: Any) -> dict[str, Any]:
+    """The summary's JSON document, with the refinement arm's learning curves if it has them."""
+    from experiments import refinement_summary as rs
+    from experiments.summary import summary_document
+
+    document = summary_document(run)
+    if rs.has_refinement(run.rows):
+        document["refinement"] = rs.curves_document(rs.learning_curves(run), run.condition_names)
+    return document
 
 
 def _claims(run: Any, fmt: str) -> str:

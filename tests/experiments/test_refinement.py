@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 
 from experiments.checkpoints import TrialCheckpoints
-from experiments.config import PROTOCOL_VERSION, load_config, stable_hash
+from experiments.config import PROTOCOL_VERSION, hashable, load_config, stable_hash
 from experiments.errors import ConfigError
 from experiments.grid import expand, trial_hash
-from experiments.protocol import LEGS, run_trial
-from experiments.refinement import KEY, round_prefix, round_seed, training_set
+from experiments.protocol import LEGS, round_seed, run_trial, training_set
+from experiments.refinement import KEY, round_prefix
 
 from .conftest import tiny_config
 from .test_config import CONFIGS
@@ -43,8 +43,8 @@ def test_the_paper_configs_hash_as_without_the_section_when_rounds_is_zero():
     assert [s.config_hash for s in plain] == [s.config_hash for s in same]
     assert cfg.batch_hash() == with_section.batch_hash()
     for spec in plain:  # the hash of the config as dumped without a refinement section at all
-        content = spec.config.model_dump(mode="json", exclude={
-            "name", "description", "workers", "output_dir", "parameter_file", "refinement"})
+        content = hashable(spec.config.model_dump(mode="json", exclude={
+            "name", "description", "workers", "output_dir", "parameter_file", "refinement"}))
         content.update(parameter_file_sha256=spec.parameter_sha256,
                        protocol_version=PROTOCOL_VERSION)
         assert spec.config_hash == stable_hash(content)

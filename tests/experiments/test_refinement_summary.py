@@ -10,7 +10,12 @@ import sys
 import pytest
 
 from experiments.metrics.statistics import mean_interval, wilson_interval
-from experiments.refinement_summary import has_refinement, learning_curves, round_result
+from experiments.refinement_summary import (
+    curves_document,
+    has_refinement,
+    learning_curves,
+    round_result,
+)
 from experiments.runner import run_batch
 from experiments.store import ResultStore, TrialRow
 from experiments.summary import summarise_run, summary_document
@@ -83,10 +88,19 @@ def test_the_curves_cover_each_type_refined_condition_and_round(refined_run):
         assert all(r.trials == 2 for r in c.rounds)
         paper = next(g for g in summary.groups if g.babbling == c.babbling).conditions
         assert c.rounds[0].successes == paper[c.condition_id].successes
-    doc = summary_document(summary)
-    assert [(c["babbling"], c["condition_id"], len(c["rounds"])) for c in doc["refinement"]] == [
+    doc = curves_document(curves, summary.condition_names)
+    assert [(c["babbling"], c["condition_id"], len(c["rounds"])) for c in doc] == [
         ("naive", 2, 3), ("naive", 3, 3), ("natural", 2, 3), ("natural", 3, 3)]
     json.dumps(doc, allow_nan=False)
+    assert "refinement" not in summary_document(summary)  # the CLI adds it (test below)
+
+
+@pytest.mark.slow
+def test_the_summary_commands_json_has_the_curves(refined_run):
+    out = subprocess.run([sys.executable, "-c", "from experiments.cli import main; main()",
+                          "summary", str(refined_run[0]), "--format", "json"],
+                         capture_output=True, text=True, check=True).stdout
+    assert len(json.loads(out)["refinement"]) == 4
 
 
 @pytest.mark.slow

@@ -187,8 +187,9 @@ def test_cs_fmu_state_round_trip_repeats_the_same_steps(native_fmus):
 
 def test_two_cs_instances_do_not_share_state(native_fmus):
     path = native_fmus[("tendon-motor", 2)]
+    with load_fmu(path, "alone") as fmu:
+        alone = run_motors(fmu, 30, seed=1)
     with load_fmu(path, "one") as one, load_fmu(path, "two") as two:
-        alone = run_motors(TendonMotorUnit("ref"), 30, seed=1)
         first = run_motors(one, 30, seed=1)
         run_motors(two, 30, seed=2)
         one.do_step(30 * STEP, STEP)
