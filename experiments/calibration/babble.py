@@ -28,13 +28,14 @@ def pwm_schedule(cfg: ExperimentConfig, kind: str, seed: int, steps: int) -> np.
 
     Row k is the babbling at ``t_k + h`` with ``t_k = k h`` (the babbler unit's ``do_step``).
     """
-    from controllers.babbling import hold_index
-
     dt = cfg.control_step_s
-    times = [k * dt + dt for k in range(steps)]
+    times = np.arange(steps) * dt + dt
     out = np.empty((steps, 3 * len(LEGS)))
     for i, babbler in enumerate(_babblers(cfg, kind, seed)):
-        out[:, 3 * i:3 * i + 3] = [babbler.hold(hold_index(t, babbler.hold_hz)) for t in times]
+        # controllers.babbling.hold_index, for every step at once
+        k = np.floor(times * babbler.hold_hz + 1e-9).astype(np.int64)
+        table = np.array([babbler.hold(j) for j in range(int(k[-1]) + 1)])
+        out[:, 3 * i:3 * i + 3] = table[k]
     return out
 
 
