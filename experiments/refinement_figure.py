@@ -82,7 +82,10 @@ def _errorbar(ax: Any, x: np.ndarray, intervals: Sequence[Interval | None], scal
     est = np.array([intervals[i].estimate for i in keep]) * scale
     low = np.array([intervals[i].low for i in keep]) * scale
     high = np.array([intervals[i].high for i in keep]) * scale
-    ax.errorbar(x[keep], est, yerr=np.nan_to_num(np.vstack([est - low, high - est])), **style)
+    # a bound can sit a rounding on the wrong side of its estimate (Wilson's upper bound of a
+    # 100 % rate comes out 1 - 1e-16): bars are never negative
+    bars = np.maximum(np.nan_to_num(np.vstack([est - low, high - est])), 0.0)
+    ax.errorbar(x[keep], est, yerr=bars, **style)
 
 
 def _kv(mapping: dict[str, Any]) -> str:

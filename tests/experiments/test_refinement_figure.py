@@ -29,3 +29,13 @@ def test_the_figure_has_a_column_per_condition_and_a_line_per_type_and_panel():
     assert np.allclose(axes[1, 1].containers[1].lines[0].get_ydata(), [10.0, 5.0, 10.0 / 3])
     assert not axes[2, 0].containers  # no successful trial: no speed
     assert "slight contact" in axes[0, 0].get_title()
+
+
+def test_a_bound_a_rounding_past_its_estimate_draws_a_zero_bar():
+    full = curve("naive", 2, [1.0])
+    rnd = full.rounds[0]
+    rounded = RoundResult(round=0, trials=4, successes=4,
+                          success_rate=Interval(1.0, 0.72, 1.0 - 1e-16, 0.95, 4),
+                          path_deviation_m=rnd.path_deviation_m, speed_m_s=None)
+    fig = learning_curve_figure([LearningCurve("naive", {}, 2, [rounded])], {2: "slight contact"})
+    assert np.allclose(fig.axes[0].containers[0].lines[0].get_ydata(), [100.0])
