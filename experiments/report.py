@@ -316,7 +316,7 @@ class _Sections:
         )
 
     def _trial_figures(self) -> None:
-        picks = trial_figure.pick_trials(self.s)
+        picks = trial_figure.pick_trials(self.s, pooled=bool(self.s.config.get("sensitivity")))
         if not picks:
             return
         self.parts.append(

@@ -54,19 +54,28 @@ class TrialPick:
     path_deviation_m: float
 
 
-def pick_trials(summary: RunSummary) -> list[TrialPick]:
-    """The best and the worst trial of every cell of the run (ranking: module docstring)."""
+def pick_trials(summary: RunSummary, pooled: bool = False) -> list[TrialPick]:
+    """The best and the worst trial of every cell of the run (ranking: module docstring): a
+    cell is a babbling type at a sweep point, or with ``pooled`` a babbling type over all
+    points (a sensitivity sample, one trial per point)."""
     rows = {r.trial_id: r for r in summary.rows}
-    picks = []
+    cells: dict[tuple[str, str], tuple[dict[str, Any], list[str], set[int]]] = {}
     for g in summary.groups:
-        for cid in sorted(g.conditions):
-            ranked = sorted((_score(rows[t], cid) for t in g.trial_ids), key=_order)
+        sweep = {} if pooled else g.sweep
+        _, trial_ids, conditions = cells.setdefault((g.babbling, repr(sorted(sweep.items()))),
+                                                    (sweep, [], set()))
+        trial_ids += g.trial_ids
+        conditions |= set(g.conditions)
+    picks = []
+    for (babbling, _), (sweep, trial_ids, conditions) in cells.items():
+        for cid in sorted(conditions):
+            ranked = sorted((_score(rows[t], cid) for t in trial_ids), key=_order)
             ranked = [s for s in ranked if math.isfinite(s[1])]
             if not ranked:
                 continue
             ends = [("only", ranked[0])] if len(ranked) == 1 else [
                 ("best", ranked[0]), ("worst", ranked[-1])]
-            picks += [TrialPick(g.babbling, g.sweep, cid, rank, tid, travel, deviation)
+            picks += [TrialPick(babbling, sweep, cid, rank, tid, travel, deviation)
                       for rank, (tid, travel, deviation, _) in ends]
     return picks
 

@@ -9,12 +9,13 @@ from experiments.summary import summarise_run
 from experiments.trial_figure import has_series, pick_trials, trial_figure
 
 
-def _run(tmp_path, travels_and_deviations, times_to_goal=None):
+def _run(tmp_path, travels_and_deviations, times_to_goal=None, points=None):
     store = ResultStore(tmp_path / "run", create=True)
     with store:
         store.bind("hand", {"name": "hand"})
         trials = [{"trial_id": f"natural_{i}", "index": i, "config_hash": "h", "seed": i,
-                   "babbling": "natural", "sweep": {}, "config": {}}
+                   "babbling": "natural", "sweep": {} if points is None else points[i],
+                   "config": {}}
                   for i in range(len(travels_and_deviations))]
         store.register(trials)
         goals = times_to_goal or [None] * len(trials)
@@ -45,6 +46,15 @@ def test_among_trials_that_reached_the_distance_the_sooner_is_the_better(tmp_pat
                              times_to_goal=[30.0, 12.0, 45.0]))
     assert [(p.rank, p.trial_id) for p in picks] == [("best", "natural_1"),
                                                      ("worst", "natural_2")]
+
+
+def test_pooled_picks_rank_the_trials_of_every_sample_point_together(tmp_path):
+    points = [{"tendon.stiffness": k} for k in (1e4, 2e4, 4e4)]
+    run = _run(tmp_path, [(0.10, 0.02), (0.41, 0.03), (0.02, 0.01)], points=points)
+    assert [p.rank for p in pick_trials(run)] == ["only"] * 3  # one trial per point
+    pooled = pick_trials(run, pooled=True)
+    assert [(p.rank, p.trial_id, p.sweep) for p in pooled] == [("best", "natural_1", {}),
+                                                               ("worst", "natural_2", {})]
 
 
 def test_a_cell_of_one_trial_has_one_pick(tmp_path):
