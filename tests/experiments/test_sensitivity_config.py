@@ -142,4 +142,4 @@ def test_the_walking_configs_stay_affordable():
     morris_specs = expand(load_config(CONFIGS / "walking_sensitivity.toml"))
     sobol_specs = expand(load_config(CONFIGS / "walking_sobol.toml"))
     assert len([s for s in morris_specs if s.reference_of is None]) <= 120
-    assert len([s for s in sobol_specs if s.reference_of is None]) == 16 * 6 * 2
+    assert len([s for s in sobol_specs if s.reference_of is None]) == 8 * 6 * 2
