@@ -18,15 +18,25 @@ def slow_solver() -> ca.Function:
     })
 
 
-def test_a_sigint_during_the_solve_raises_keyboard_interrupt_instead_of_being_swallowed():
+@pytest.mark.parametrize("delay_s", [0.02, 0.1, 0.25, 0.5])
+def test_a_sigint_during_the_solve_raises_keyboard_interrupt_instead_of_being_swallowed(delay_s):
+    """Wherever in ipopt's callbacks the signal lands (the delays hit different ones)."""
     solver = slow_solver()
-    timer = threading.Timer(0.1, os.kill, (os.getpid(), signal.SIGINT))
+    timer = threading.Timer(delay_s, os.kill, (os.getpid(), signal.SIGINT))
     timer.start()
     try:
         with pytest.raises(KeyboardInterrupt):
             solve(solver, x0=-1.2)
     finally:
         timer.cancel()
+
+
+def test_the_signal_handlers_are_restored_after_the_solve():
+    before = signal.getsignal(signal.SIGINT)
+    x = ca.MX.sym("x", 2)
+    solve(ca.nlpsol("small", "ipopt", {"x": x, "f": ca.sumsqr(x - 1)},
+                    {"print_time": False, "ipopt": {"print_level": 0, "sb": "yes"}}), x0=0)
+    assert signal.getsignal(signal.SIGINT) is before
 
 
 def test_an_uninterrupted_solve_returns_the_result_and_ipopts_status():
