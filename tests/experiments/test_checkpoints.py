@@ -111,6 +111,12 @@ def test_trial_resumed_after_babbling_gives_the_metrics_of_an_uninterrupted_tria
     assert everything.metrics == plain.metrics
 
 
+def _sigint_as_in_a_terminal() -> None:
+    """The runner started with SIGINT at its default, as from a shell; a child inherits an
+    ignored SIGINT, and a library used by an earlier test in this process may have left it so."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def cli(*args: str) -> list[str]:
     return [sys.executable, "-c", "from experiments.cli import main; main()", *args]
 
@@ -125,7 +131,7 @@ def test_ctrl_c_after_babbling_keeps_the_checkpoint_and_the_rerun_resumes_it(tmp
     run_dir = tmp_path / "cut" / "tiny"
     babbling = checkpoint_dir(run_dir, spec.trial_id) / "babbling.npz"
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)
+                            start_new_session=True, preexec_fn=_sigint_as_in_a_terminal)
     try:
         _wait_for(babbling, proc, timeout_s=300)
         os.killpg(proc.pid, signal.SIGINT)
