@@ -327,9 +327,9 @@ def sweep_figure(
             xk = x * 10**shift if log else x + shift * (x.max() - x.min() or 1.0)
             style = {"fmt": _MARKERS.get(kind, "o") + "-", "color": COLOURS.get(kind, "tab:gray"),
                      "capsize": 4}
-            _errorbar(ax_s, xk, rates[cid][kind], 100.0, label=kind, **style)
+            errorbar(ax_s, xk, rates[cid][kind], 100.0, label=kind, **style)
             if ax_v is not None and speeds is not None:
-                _errorbar(ax_v, xk, speeds[cid][kind], 100.0, label=kind, **style)
+                errorbar(ax_v, xk, speeds[cid][kind], 100.0, label=kind, **style)
         ax_s.set(ylabel="success rate (%)", ylim=(0, 105))
         ax_s.set_title(f"Condition {cid}: success rate, Wilson 95 % CI", fontsize=10)
         if ax_v is not None and speeds is not None:
@@ -393,7 +393,7 @@ def sweep_tracking_figure(
         return {"fmt": "o-", "color": COLOURS.get(kind, "tab:gray"), "capsize": 4, "label": kind}
 
     for k, kind in enumerate(spreads):
-        _errorbar(ax_spread, shifted(k, len(spreads)), spreads[kind], 1.0, **style(kind))
+        errorbar(ax_spread, shifted(k, len(spreads)), spreads[kind], 1.0, **style(kind))
     ax_spread.set(ylabel="spread (fraction of pixels visited)", ylim=(0, 1.05))
     ax_spread.set_title(
         "Spread of the babbling data, mean over trials and legs, 95 % CI", fontsize=10
@@ -402,8 +402,8 @@ def sweep_tracking_figure(
         kinds = list(path_deviations[cid])
         for k, kind in enumerate(kinds):
             xk = shifted(k, len(kinds))
-            _errorbar(ax_d, xk, path_deviations[cid][kind], 1000.0, **style(kind))
-            _errorbar(ax_h, xk, displacements.get(cid, {}).get(kind, ()), 100.0, **style(kind))
+            errorbar(ax_d, xk, path_deviations[cid][kind], 1000.0, **style(kind))
+            errorbar(ax_h, xk, displacements.get(cid, {}).get(kind, ()), 100.0, **style(kind))
         ax_d.set(ylabel="path deviation (mm)")
         ax_d.set_ylim(bottom=0)
         ax_d.set_title(
@@ -459,7 +459,7 @@ def outputs_figure(
     return fig
 
 
-def _errorbar(
+def errorbar(
     ax: plt.Axes, x: np.ndarray, intervals: Sequence[Interval | None], scale: float, **style: Any
 ) -> None:
     """Points with interval bars; entries without an estimate are skipped, NaN bounds drawn flat."""
@@ -469,7 +469,9 @@ def _errorbar(
     est = np.array([intervals[i].estimate for i in keep]) * scale
     low = np.array([intervals[i].low for i in keep]) * scale
     high = np.array([intervals[i].high for i in keep]) * scale
-    err = np.nan_to_num(np.vstack([est - low, high - est]))
+    # a bound can sit a rounding on the wrong side of its estimate (Wilson's upper bound of a
+    # 100 % rate comes out 1 - 1e-16): bars are never negative
+    err = np.maximum(np.nan_to_num(np.vstack([est - low, high - est])), 0.0)
     ax.errorbar(x[keep], est, yerr=err, **style)
 
 

@@ -14,8 +14,7 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from experiments.figures import COLOURS
-from experiments.metrics.statistics import Interval
+from experiments.figures import COLOURS, errorbar
 from experiments.refinement_summary import LearningCurve
 
 _PANELS = (
@@ -42,7 +41,7 @@ def learning_curve_figure(curves: Sequence[LearningCurve], names: dict[int, str]
                 rounds = np.array([r.round for r in curve.rounds], float) + shift
                 point = points.index(repr(sorted(curve.sweep.items())))
                 label = curve.babbling + (f" ({_kv(curve.sweep)})" if len(points) > 1 else "")
-                _errorbar(ax, rounds, [getattr(r, attr) for r in curve.rounds], scale,
+                errorbar(ax, rounds, [getattr(r, attr) for r in curve.rounds], scale,
                           color=COLOURS.get(curve.babbling, "tab:gray"),
                           linestyle=_LINES[point % len(_LINES)], marker="o", capsize=3,
                           label=label)
@@ -71,21 +70,6 @@ def _sweep_points(curves: Sequence[LearningCurve]) -> list[str]:
         if label not in out:
             out.append(label)
     return out
-
-
-def _errorbar(ax: Any, x: np.ndarray, intervals: Sequence[Interval | None], scale: float,
-              **style: Any) -> None:
-    """Points with interval bars; rounds without an estimate skipped, NaN bounds drawn flat."""
-    keep = [i for i, iv in enumerate(intervals) if iv is not None and np.isfinite(iv.estimate)]
-    if not keep:
-        return
-    est = np.array([intervals[i].estimate for i in keep]) * scale
-    low = np.array([intervals[i].low for i in keep]) * scale
-    high = np.array([intervals[i].high for i in keep]) * scale
-    # a bound can sit a rounding on the wrong side of its estimate (Wilson's upper bound of a
-    # 100 % rate comes out 1 - 1e-16): bars are never negative
-    bars = np.maximum(np.nan_to_num(np.vstack([est - low, high - est])), 0.0)
-    ax.errorbar(x[keep], est, yerr=bars, **style)
 
 
 def _kv(mapping: dict[str, Any]) -> str:
