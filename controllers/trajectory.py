@@ -27,6 +27,7 @@ import numpy as np
 from controllers.errors import TrajectoryInfeasibleError
 from controllers.leg_parameters import LegParameters, as_leg_parameters
 from controllers.nlp import solve
+from cosim.interrupts import kept_interrupts
 from cosim.parameters import ParameterSet
 from models.leg import (
     JOINTS,
@@ -175,8 +176,14 @@ def fourier_basis(
 
 def design_trajectory(params: ParameterSet | LegParameters, spec: TrajectorySpec) -> Trajectory:
     """Optimise a periodic hip/knee profile meeting ``spec``; raises TrajectoryInfeasibleError
-    naming the constraint group that cannot be met."""
-    leg = as_leg_parameters(params)
+    naming the constraint group that cannot be met. CasADi builds and solves the problem under
+    :func:`cosim.interrupts.kept_interrupts`, so a Ctrl-C it swallows is raised after it."""
+    with kept_interrupts():
+        return _design(as_leg_parameters(params), spec)
+
+
+def _design(leg: LegParameters, spec: TrajectorySpec) -> Trajectory:
+    """The design of :func:`design_trajectory`, for a leg's parameters."""
     problem = _Problem(leg, spec)
     problem.check_request()
     guess = problem.initial_guess()

@@ -51,6 +51,7 @@ from typing import Any
 
 from tqdm import tqdm
 
+from cosim.interrupts import kept_interrupts
 from experiments.checkpoints import TrialCheckpoints, prune, remove_checkpoints, resumable
 from experiments.config import ExperimentConfig
 from experiments.grid import TrialSpec, expand
@@ -303,13 +304,16 @@ def execute(
 
     Every error a trial raises (a diverged plant, bad data, a bug) is recorded, not re-raised:
     one trial's failure must not stop the batch. The text ends with the traceback's last lines.
+    An interrupt is never recorded: it reaches the caller, even one a library swallowed.
     """
     t0 = time.perf_counter()
-    try:
-        return "done", trial(spec, progress, trajectory, checkpoints)
-    except Exception as exc:  # recorded in the store, with its traceback
-        tb = "".join(traceback.format_exception(exc)[-6:])
-        return "failed", (f"{type(exc).__name__}: {exc}\n{tb}", {"total": time.perf_counter() - t0})
+    with kept_interrupts():
+        try:
+            return "done", trial(spec, progress, trajectory, checkpoints)
+        except Exception as exc:  # recorded in the store, with its traceback
+            tb = "".join(traceback.format_exception(exc)[-6:])
+            return "failed", (f"{type(exc).__name__}: {exc}\n{tb}",
+                              {"total": time.perf_counter() - t0})
 
 
 def _events_of(spec: TrialSpec, outcome: tuple[str, Any], worker: str) -> Event:

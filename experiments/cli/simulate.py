@@ -21,6 +21,7 @@ from pathlib import Path
 import click
 
 from cosim.errors import CosimError, MasterError, TerminationRequested
+from cosim.interrupts import kept_interrupts
 from cosim.temp_files import temp_beside
 from experiments.cli.errors import ExitCode, as_cli_error
 from experiments.cli.paths import OutputPath
@@ -67,7 +68,8 @@ def simulate(system: Path, stop_time: float | None, step: float | None, out: Pat
         for warning in caught:
             click.echo(f"warning: {warning.message}", err=True)
         _echo_integrators(built)
-        rec, ended = _run(built, start, stop, algo)
+        with kept_interrupts():  # a Ctrl-C an FMU's callback swallowed still stops the run
+            rec, ended = _run(built, start, stop, algo)
         tmp_plot = _plot_to_temp(rec, built, plot, plot_vars) if plot is not None else None
         try:
             rec.to_csv(out)

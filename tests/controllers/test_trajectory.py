@@ -1,6 +1,9 @@
 """Trajectory design: every requested constraint holds on the samples, the profile is periodic,
 and infeasible requests name the constraint."""
 
+import os
+import signal
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -253,3 +256,26 @@ def test_figure_is_written(trajectory, tmp_path):
     path = plot_trajectory(trajectory, tmp_path / "figs" / "trajectory.png")
     data = path.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
+
+
+@pytest.fixture
+def python_sigint():
+    """SIGINT handled by Python's default handler, whatever an earlier test's library left."""
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, before)
+
+
+@pytest.mark.parametrize("delay_s", np.linspace(0.0, 0.25, 25))
+def test_a_sigint_during_the_design_raises_keyboard_interrupt(params, spec, delay_s,
+                                                              python_sigint):
+    """Also while CasADi builds the problem, whose argument conversions swallow it (the design
+    takes about 0.4 s; the delays cover its first 0.25 s)."""
+    timer = threading.Timer(delay_s, os.kill, (os.getpid(), signal.SIGINT))
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            timer.start()
+            design_trajectory(params, spec)
+    finally:
+        timer.cancel()
+        timer.join()
