@@ -6,7 +6,8 @@ Measured in one process, side by side:
    warm local pool of 1 and of 2 workers (``eval_s_1_worker``, ``eval_s_2_workers``: wall s,
    pool start-up excluded by a warm-up job per worker; ``eval_cpu_s``: the babbles' CPU s,
    what the wall time tends to on an idle machine with one worker; ``load_average``: the
-   machine's 1-min load while measuring, since other processes share the cores);
+   machine's 1-min load while measuring, since other processes share the cores); each the
+   median of ``--repeats`` evaluations on the same pool, with the range of the 2-worker ones;
 2. one babble in this process, by parts (CPU s): the PWM schedule (controller), the plant
    stepped alone with that PWM (``plant_s``), the whole direct babble (controller + plant +
    reading the outputs), and the metrics; ``babble_rtf`` = simulated s / CPU s of babble and
@@ -14,7 +15,7 @@ Measured in one process, side by side:
 3. the peer: the same babble through ``protocol.run_babbling`` (master, babbler unit,
    recorder) and the paper's ``metrics.spread`` per leg (``protocol_rtf``), and the ratio.
 
-    python benchmarks/calibration_eval.py [--json] [--seeds 4] [--duration 120]
+    python benchmarks/calibration_eval.py [--json] [--seeds 4] [--duration 120] [--repeats 5]
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import statistics
 import sys
 import time
 from dataclasses import replace
@@ -49,20 +51,23 @@ def cpu_of(fn, *args):
     return out, time.process_time() - c0
 
 
-def evaluation_wall_s(cal, workers: int, pixels) -> tuple[float, float]:
-    """Wall seconds of one evaluation's babbles on a warm pool of ``workers`` processes, and
-    the CPU seconds its babbles took in the workers."""
+def evaluation_wall_s(cal, workers: int, pixels, repeats: int) -> tuple[list[float], float]:
+    """Wall seconds of each of ``repeats`` evaluations on one warm pool of ``workers``
+    processes, and the CPU seconds the babbles of one evaluation took in the workers (mean)."""
     u = np.array([p.normalised(p.start) for p in cal.parameters])
     jobs = jobs_for(cal, 0, u, pixels)
+    walls, cpu = [], 0.0
     with JobPool(workers) as pool:
         list(pool.run([replace(jobs[0], duration_s=0.1)] * workers))
-        t0 = time.perf_counter()
-        results = [r for _, r in pool.run(jobs)]
-        wall = time.perf_counter() - t0
-    errors = [r["error"] for r in results if "error" in r]
-    if errors:
-        raise SystemExit(f"a babble failed: {errors[0]}")
-    return wall, sum(r["cpu_s"] for r in results)
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            results = [r for _, r in pool.run(jobs)]
+            walls.append(time.perf_counter() - t0)
+            errors = [r["error"] for r in results if "error" in r]
+            if errors:
+                raise SystemExit(f"a babble failed: {errors[0]}")
+            cpu += sum(r["cpu_s"] for r in results) / repeats
+    return walls, cpu
 
 
 def plant_alone(cal, params, pwm: np.ndarray) -> None:
@@ -116,14 +121,17 @@ def main() -> None:
     ap.add_argument("--json", action="store_true", help="print one JSON object last")
     ap.add_argument("--seeds", type=int, default=4)
     ap.add_argument("--duration", type=float, default=120.0, help="babbling duration (s)")
+    ap.add_argument("--repeats", type=int, default=5,
+                    help="evaluations per pool; the wall times are their median (noisy cores)")
     args = ap.parse_args()
     base = load_calibration(PACKAGED_CALIBRATIONS / "paper_babbling.toml")
     cal = replace(base, seeds=tuple(range(args.seeds)), duration_s=args.duration)
     pixels = path_pixels(cal)
     run_job(jobs_for(cal, 0, np.full(len(cal.parameters), 0.5), pixels)[0])  # kernels loaded
     parts = babble_parts(cal, args.duration, pixels)
-    eval_1, cpu_1 = evaluation_wall_s(cal, 1, pixels)
-    eval_2, _ = evaluation_wall_s(cal, 2, pixels)
+    walls_1, cpu_1 = evaluation_wall_s(cal, 1, pixels, args.repeats)
+    walls_2, _ = evaluation_wall_s(cal, 2, pixels, args.repeats)
+    eval_1, eval_2 = statistics.median(walls_1), statistics.median(walls_2)
     unit = parts["babble_s"] + parts["metrics_s"]
     peer = parts["protocol_babble_s"] + parts["protocol_metrics_s"]
     out = {
@@ -133,6 +141,8 @@ def main() -> None:
         "protocol_rtf": round(args.duration / peer, 1),
         "speedup_vs_protocol": round(peer / unit, 2),
         "parallel_speedup": round(eval_1 / eval_2, 2),
+        "eval_s_2_workers_range": [round(min(walls_2), 3), round(max(walls_2), 3)],
+        "repeats": args.repeats,
         "eval_cpu_s": round(cpu_1, 3),
         "load_average": round(os.getloadavg()[0], 2),
         "babbles_per_eval": len(cal.seeds) * len(cal.kinds),

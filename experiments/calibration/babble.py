@@ -39,6 +39,25 @@ def pwm_schedule(cfg: ExperimentConfig, kind: str, seed: int, steps: int) -> np.
     return out
 
 
+def schedule_of(cfg: ExperimentConfig, kind: str, seed: int, steps: int) -> np.ndarray:
+    """:func:`pwm_schedule`, drawn once per process for each babbling set-up (a copy each
+    time): it does not depend on the plant, so every candidate of a calibration babbles the
+    same few schedules, which cost 3.5 % of a 2-minute babble to draw."""
+    key = (cfg.model_dump_json(include={"control_step_s", "babbling"}), cfg.source, kind, seed,
+           steps)
+    if key not in _SCHEDULES:
+        if len(_SCHEDULES) >= _KEPT_SCHEDULES:
+            _SCHEDULES.clear()
+        _SCHEDULES[key] = pwm_schedule(cfg, kind, seed, steps)
+    return _SCHEDULES[key].copy()
+
+
+_SCHEDULES: dict[tuple, np.ndarray] = {}
+_KEPT_SCHEDULES = 64
+"""At most this many schedules are kept (a calibration uses kinds x seeds of them, 1.2 MB each
+for 2 minutes)."""
+
+
 def babble(cfg: ExperimentConfig, params: ParameterSet, kind: str, seed: int,
            duration_s: float | None = None) -> dict[str, np.ndarray]:
     """Babble ``kind`` with babbler seed ``seed`` for ``duration_s`` (default: the config's) in
@@ -48,7 +67,7 @@ def babble(cfg: ExperimentConfig, params: ParameterSet, kind: str, seed: int,
     dt = cfg.control_step_s
     duration = cfg.babbling.duration_s if duration_s is None else duration_s
     steps = round(duration / dt)
-    pwm = pwm_schedule(cfg, kind, seed, steps)
+    pwm = schedule_of(cfg, kind, seed, steps)
     plant = make_plant(cfg, params)
     plant.set("hip_height", cfg.babbling.hip_height_m)
     inputs = [plant.vr(f"pwm_{leg}{m}") for leg in LEGS for m in (1, 2, 3)]

@@ -10,8 +10,10 @@ same PWM (the babbler seed of trial seed s, ``protocol.trial_seeds(s).babbling``
 
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -44,7 +46,7 @@ def run_job(job: Job) -> dict[str, Any]:
     """Babble one job; its metrics, or ``{"error": text}``, with the CPU seconds it took."""
     cpu0 = time.process_time()
     try:
-        params = candidate_parameters(load_parameters(job.parameter_path), dict(job.overrides))
+        params = candidate_parameters(base_parameters(job.parameter_path), dict(job.overrides))
         from experiments.protocol import trial_seeds
 
         rec = babble(job.experiment, params, job.kind, trial_seeds(job.seed).babbling,
@@ -54,6 +56,18 @@ def run_job(job: Job) -> dict[str, Any]:
         out = {"error": f"{type(exc).__name__}: {exc}"}
     out["cpu_s"] = time.process_time() - cpu0
     return out
+
+
+def base_parameters(path: str) -> ParameterSet:
+    """The parameter file at ``path``, parsed once per process and version of the file (every
+    job of a calibration reads the same one; parsing it cost 1.5 % of a 2-minute babble)."""
+    stat = Path(path).stat()
+    return _parsed(path, stat.st_mtime_ns, stat.st_size)
+
+
+@functools.lru_cache(maxsize=8)
+def _parsed(path: str, mtime_ns: int, size: int) -> ParameterSet:
+    return load_parameters(path)
 
 
 def candidate_parameters(base: ParameterSet, overrides: dict[str, float]) -> ParameterSet:

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from cosim.parameters import load_parameters
-from experiments.calibration.babble import COLUMNS, babble
+from experiments.calibration.babble import COLUMNS, babble, pwm_schedule, schedule_of
 from experiments.config import validate_config
 from experiments.protocol import run_babbling
 
@@ -30,3 +30,21 @@ def test_a_changed_parameter_changes_the_babble():
     a = babble(cfg, params, "natural", 3, duration_s=2.0)
     b = babble(cfg, params.with_values({"gearhead.efficiency": 0.5}), "natural", 3, 2.0)
     assert not np.allclose(a["plant.q_hip_l"], b["plant.q_hip_l"])
+
+
+def test_the_kept_schedule_is_the_drawn_one_and_a_copy_each_time():
+    cfg = validate_config({"name": "t", "plant": {"backend": "compiled"}}, origin="<test>")
+    first = schedule_of(cfg, "natural", 5, 400)
+    assert np.array_equal(first, pwm_schedule(cfg, "natural", 5, 400))
+    first[:] = -1.0
+    assert np.array_equal(schedule_of(cfg, "natural", 5, 400),
+                          pwm_schedule(cfg, "natural", 5, 400))
+
+
+def test_a_changed_babbling_setup_draws_its_own_schedule():
+    cfg = validate_config({"name": "t", "plant": {"backend": "compiled"}}, origin="<test>")
+    other = validate_config({"name": "t", "plant": {"backend": "compiled"},
+                             "babbling": {"natural": {"amplitude_max": 90.0}}}, origin="<test>")
+    a, b = schedule_of(cfg, "natural", 5, 400), schedule_of(other, "natural", 5, 400)
+    assert np.array_equal(b, pwm_schedule(other, "natural", 5, 400))
+    assert not np.array_equal(a, b)

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from experiments.calibration.config import load_calibration
-from experiments.calibration.objective import collect, jobs_for, objective
+from experiments.calibration.objective import base_parameters, collect, jobs_for, objective
+from models import PAPER_BIPED_PRIOR
 from tests.experiments.calibration.conftest import write_calibration
 
 BODY = """
@@ -56,3 +57,15 @@ def test_a_failed_babble_is_named_with_its_kind_and_seed(cal):
     assert error == "natural seed 1: StepError: the state became non-finite"
     assert cpu == 3.5 and sorted(got["natural"]) == ["2"]
     assert dict(jobs[0].overrides) == {"gearhead.efficiency": 0.75}
+
+
+def test_the_base_parameters_are_read_again_when_their_file_changes(tmp_path):
+    path = tmp_path / "params.toml"
+    text = PAPER_BIPED_PRIOR.read_text(encoding="utf-8")
+    path.write_text(text, encoding="utf-8")
+    before = base_parameters(str(path))
+    assert base_parameters(str(path)) is before
+    path.write_text(text.replace("ratio = { value = 21.0", "ratio = { value = 23.25"),
+                    encoding="utf-8")
+    assert base_parameters(str(path)).value("gearhead.ratio") == 23.25
+    assert before.value("gearhead.ratio") == 21.0
