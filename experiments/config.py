@@ -14,7 +14,7 @@ Layout of a config (every key but ``name`` has a default; see ``experiments/conf
     [babbling]    types, duration_s, hip_height_m (in the air), naive = {..}, natural = {..}
     [training]    fields of controllers.inverse_map_training.TrainingOptions
     [trajectory]  fields of controllers.trajectory.TrajectorySpec
-    [tracking]    phase_offset
+    [tracking]    phase_offset, start_pose
     [plant]       mode = "monolithic" | "split", any other key: a BipedPlant parameter override
     [[conditions]] id, name, hip_height_m, time_limit_s (60), success_distance_m (0.40)
     [plant.leaves] parameter-file leaf overrides of the plant, e.g. [plant.leaves.carriage]
@@ -135,9 +135,16 @@ class TrainingConfig(_Model):
 
 
 class TrackingConfig(_Model):
-    """Open-loop tracking: the right leg runs ``phase_offset`` cycles after the left."""
+    """Open-loop tracking: the right leg runs ``phase_offset`` cycles after the left.
+
+    ``start_pose``: each condition starts on straight legs (the protocol's pose; where they
+    reach below the ground the carriage starts lifted onto its feet), or with the knees flexed
+    so that the feet rest on the ground under the hip at the condition's height
+    (``"feet_on_ground"``: the start a fixed vertical support needs in ground contact).
+    """
 
     phase_offset: float = Field(0.5, ge=0.0, lt=1.0)
+    start_pose: Literal["straight", "feet_on_ground"] = "straight"
 
 
 class PlantConfig(BaseModel):
@@ -364,15 +371,18 @@ class ExperimentConfig(_Model):
 
 
 def hashable(content: dict[str, Any]) -> dict[str, Any]:
-    """A config dump without the optional sections that compute nothing (no sensitivity study,
-    no leaf override, refinement with ``rounds = 0``), so that a config with them hashes as the
-    same config without them."""
+    """A config dump without the optional sections and keys that compute nothing (no sensitivity
+    study, no leaf override, refinement with ``rounds = 0``, the straight start pose), so that a
+    config with them hashes as the same config without them."""
     out = dict(content)
     refinement = out.get("refinement")
     if isinstance(refinement, dict) and refinement.get("rounds") == 0:
         out.pop("refinement")
     if out.get("sensitivity", 0) is None:
         out.pop("sensitivity")
+    tracking = out.get("tracking")
+    if isinstance(tracking, dict) and tracking.get("start_pose") == "straight":
+        out["tracking"] = {k: v for k, v in tracking.items() if k != "start_pose"}
     plant = out.get("plant")
     if isinstance(plant, dict) and plant.get("leaves", 0) == {}:
         out["plant"] = {k: v for k, v in plant.items() if k != "leaves"}

@@ -243,11 +243,18 @@ def run_tracking(
     system.add_unit(make_plant(cfg, params))
     for name in PWM:
         system.connect(f"tracker.{name}", f"plant.{name}")
-    system.set_parameter("plant.hip_height", cond.hip_height_m)
+    _place(system, cfg, cond)
     names = [f"plant.{v}" for v in TRACKING_VARS]
     names += [f"tracker.{v}" for v in (*PWM, *DESIRED)]
     return _simulate(system, cfg, cond.time_limit_s, names, report=report,
                      stop_distance_m=cond.success_distance_m)
+
+
+def _place(system: Any, cfg: ExperimentConfig, cond: Any) -> None:
+    """The plant of a tracking system at the condition's hip height, in the start pose."""
+    system.set_parameter("plant.hip_height", cond.hip_height_m)
+    if cfg.tracking.start_pose == "feet_on_ground":
+        system.set_parameter("plant.start_pose", "feet_on_ground")
 
 
 def _simulate(
@@ -343,7 +350,7 @@ def track_perfect_map(cfg: ExperimentConfig, params: ParameterSet, trajectory: A
         system.add_unit(make_plant(cfg, params))
         for name in PWM:
             system.connect(f"tracker.{name}", f"plant.{name}")
-        system.set_parameter("plant.hip_height", cond.hip_height_m)
+        _place(system, cfg, cond)
         names = [f"plant.{v}" for v in TRACKING_VARS]
         names += [f"tracker.{v}" for v in (*PWM, *DESIRED)]
         tracks[cond.id] = _simulate(

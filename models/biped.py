@@ -77,7 +77,7 @@ from models.biped_forces import (
 from models.biped_params import BipedParameters, load_biped_parameters
 from models.compiled_physics import CompiledPhysics
 from models.exudyn_physics import ExudynPhysics
-from models.leg import foot_position
+from models.leg import foot_position, inverse_kinematics
 from models.plant_physics import PhysicsState, PlantPhysics, pose_coordinates
 
 BACKENDS: dict[str, type[PlantPhysics]] = {"exudyn": ExudynPhysics, "compiled": CompiledPhysics}
@@ -105,6 +105,19 @@ FIXED_START_DEPTH_M = 1e-3
 onto it): 1 mm is about twice the biped's weight on one foot at the default contact stiffness;
 deeper, the penalty contact's force at the start launches the leg."""
 START_ANGLES = ("start_q_hip_l", "start_q_knee_l", "start_q_hip_r", "start_q_knee_r")
+START_POSES = ("angles", "feet_on_ground")
+"""``start_pose``: the ``start_q_*`` angles, or knees flexed so that both feet rest on the
+ground under the hip at the hip height (straight legs where the ground is out of reach)."""
+
+
+def feet_on_ground_angles(params: BipedParameters) -> np.ndarray:
+    """Start angles (hip, knee) of both legs, l then r (rad), that put each ball foot under the
+    hip with its bottom on the ground at the hip height: the pose a fixed support can start
+    from in ground contact. Straight legs (zeros) where the ground is beyond a straight leg."""
+    foot_z = params.ground_height + params.foot_radius - params.hip_height  # hip frame, m
+    if -foot_z >= params.leg.max_reach_m:
+        return np.zeros(4)
+    return np.tile(inverse_kinematics(params.leg, 0.0, foot_z)[0], 2)
 
 
 def _start_lift(params: BipedParameters, angles: np.ndarray) -> float:
@@ -140,6 +153,8 @@ class BipedPlant(PythonUnit):
                            description=f"overrides {field} of the parameter file")
         for key in START_ANGLES:
             self.parameter(key, 0.0, unit="rad", description="initial joint angle")
+        self.parameter("start_pose", "angles", description="'angles' (the start_q_* angles) or "
+                       "'feet_on_ground' (knees flexed, feet on the ground under the hip)")
         self.parameter("backend", "exudyn", description="'exudyn' (Exudyn RK44, the reference) "
                        "or 'compiled' (same model, compiled RK44; see models/compiled_physics.py)")
         if self.mode == "monolithic":
@@ -193,7 +208,7 @@ class BipedPlant(PythonUnit):
         self._publish()
 
     def _start_coordinates(self, params: BipedParameters) -> np.ndarray:
-        angles = np.array([self[k] for k in START_ANGLES])
+        angles = self._start_angles(params)
         lift = _start_lift(params, angles)
         if params.vertical_support == "fixed":
             if lift > FIXED_START_DEPTH_M:
@@ -205,6 +220,22 @@ class BipedPlant(PythonUnit):
             lift = 0.0
         return pose_coordinates(params, angles.reshape(2, 2), lift,
                                 taut_tendons=self.mode == "monolithic")
+
+    def _start_angles(self, params: BipedParameters) -> np.ndarray:
+        """The start pose's joint angles (rad): hip and knee of the left, then the right leg."""
+        pose = self["start_pose"]
+        if pose not in START_POSES:
+            raise InputError(f"start_pose must be one of {list(START_POSES)}, got {pose!r}",
+                             unit=self.name, variable="start_pose", time=self.time)
+        angles = np.array([self[k] for k in START_ANGLES])
+        if pose == "angles":
+            return angles
+        given = [k for k, a in zip(START_ANGLES, angles, strict=True) if a != 0.0]
+        if given:
+            raise InputError(f"start_pose = 'feet_on_ground' chooses the start angles itself; "
+                             f"{', '.join(given)} cannot be set with it", unit=self.name,
+                             variable=given[0], time=self.time)
+        return feet_on_ground_angles(params)
 
     def _do_step(self, current_time: float, step_size: float) -> None:
         physics = self._require_physics()

@@ -331,3 +331,16 @@ def test_a_parameter_file_the_plant_cannot_use_is_refused_at_load(tmp_path):
     with pytest.raises(ConfigError, match=r"cfg\.toml: key 'parameter_file': .*"
                        r"geometry\.thigh_length"):
         load_config(path)
+
+
+def test_the_straight_start_pose_hashes_as_a_config_without_it(tmp_path):
+    plain = load_config(write(tmp_path, 'name = "x"\n'))
+    straight = load_config(write(tmp_path, 'name = "x"\n[tracking]\nstart_pose = "straight"\n'))
+    flexed = load_config(write(tmp_path, 'name = "x"\n[tracking]\n'
+                               'start_pose = "feet_on_ground"\n'))
+    assert straight.batch_hash() == plain.batch_hash() != flexed.batch_hash()
+
+
+def test_an_unknown_start_pose_is_refused_naming_the_key(tmp_path):
+    with pytest.raises(ConfigError, match="tracking.start_pose"):
+        load_config(write(tmp_path, 'name = "x"\n[tracking]\nstart_pose = "crouched"\n'))

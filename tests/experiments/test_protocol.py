@@ -134,3 +134,21 @@ def test_the_bound_tracked_afresh_gives_the_numbers_run_once_per_config(result):
     assert {k: v for k, v in fresh.items() if k.startswith("perfect_map.c")} == stored
     key = "perfect_map.c2.foot_hz_r"
     assert np.array_equal(series[key], res.series[key])
+
+
+@pytest.mark.slow
+def test_a_fixed_support_tracks_every_condition_from_the_feet_on_ground_pose(tmp_path):
+    from models.parameter_files import PAPER_BIPED
+
+    params = tmp_path / "fixed.toml"
+    params.write_text(PAPER_BIPED.read_text(encoding="utf-8").replace(
+        'vertical_support = { value = "from_below"', 'vertical_support = { value = "fixed"'),
+        encoding="utf-8")
+    cfg = tiny_config(seeds=[3], parameter_file=str(params),
+                      **{"babbling.types": ["natural"], "tracking.start_pose": "feet_on_ground"})
+    res = run_trial(expand(cfg)[0])
+    for cond in cfg.conditions:
+        knee = res.series[f"c{cond.id}.q_knee_l"][0]
+        hip_z = res.series[f"c{cond.id}.hip_z"]
+        assert (knee > 0.1) == (cond.hip_height_m < 0.5), cond.id  # flexed where on the ground
+        assert np.max(np.abs(hip_z - cond.hip_height_m)) < 2e-3, cond.id  # held at its height

@@ -425,3 +425,39 @@ def test_fixed_support_refuses_a_start_pose_with_a_foot_in_the_ground():
     params = RAW.with_values({"gantry.vertical_support": "fixed"})
     with pytest.raises(InputError, match="'fixed' holds the hip at hip_height = 0.39 m"):
         started(params=params, hip_height=0.39)
+
+
+@pytest.mark.parametrize("backend", ["exudyn", "compiled"])
+def test_feet_on_ground_start_puts_both_balls_on_the_ground_under_the_hip(backend):
+    """Condition 3's hip height with a fixed support: the knees flex so that each foot's bottom
+    touches the ground directly under the hip, and the start is accepted."""
+    params = RAW.with_values({"gantry.vertical_support": "fixed"})
+    plant = started(params=params, backend=backend, hip_height=0.39, start_pose="feet_on_ground")
+    hip_x, hip_z = plant.hip_position()
+    feet = plant.foot_positions()
+    assert hip_z == pytest.approx(0.39, abs=1e-12)
+    np.testing.assert_allclose(feet[:, 0], hip_x, atol=1e-12)
+    np.testing.assert_allclose(feet[:, 1] - P.foot_radius, P.ground_height, atol=1e-12)
+    assert np.all(plant.joint_angles()[:, 1] > 0.1)  # knees flexed
+    assert np.all(plant.contact_normal_forces() == 0.0)  # touching, not pressed in
+    drive(plant, np.zeros((200, 6)), ["hip_z"])
+    assert plant.hip_position()[1] == pytest.approx(0.39, abs=1e-3)  # held by the support
+
+
+def test_feet_on_ground_start_is_straight_where_the_ground_is_out_of_reach():
+    plant = started(hip_height=0.60, start_pose="feet_on_ground")
+    np.testing.assert_array_equal(plant.joint_angles(), np.zeros((2, 2)))
+
+
+def test_feet_on_ground_start_refuses_start_angles_set_beside_it():
+    from cosim.errors import InputError
+
+    with pytest.raises(InputError, match="start_q_knee_r cannot be set with it"):
+        started(hip_height=0.39, start_pose="feet_on_ground", start_q_knee_r=0.3)
+
+
+def test_an_unknown_start_pose_is_refused_by_name():
+    from cosim.errors import InputError
+
+    with pytest.raises(InputError, match="start_pose must be one of"):
+        started(start_pose="crouched")
