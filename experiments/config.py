@@ -184,17 +184,21 @@ class PlantConfig(BaseModel):
 
     @field_validator("leaves")
     @classmethod
-    def _numeric_leaves(cls, v: dict[str, Any]) -> dict[str, Any]:
+    def _scalar_leaves(cls, v: dict[str, Any]) -> dict[str, Any]:
         for key, value in _flat(v).items():
+            if isinstance(value, str):
+                continue  # a choice (gantry.vertical_support); the plant checks its values
             if isinstance(value, bool) or not isinstance(value, int | float):
-                raise ValueError(f"leaf '{key}' must be a number, got {value!r}")
+                raise ValueError(f"leaf '{key}' must be a number or a choice, got {value!r}")
             if not math.isfinite(value):
                 raise ValueError(f"leaf '{key}' must be finite, got {value!r}")
         return v
 
-    def leaf_values(self) -> dict[str, float]:
-        """The parameter-file leaf overrides, ``{"carriage.viscous_friction": 1.0}`` (SI)."""
-        return {k: float(v) for k, v in sorted(_flat(self.leaves).items())}
+    def leaf_values(self) -> dict[str, float | str]:
+        """The parameter-file leaf overrides, ``{"carriage.viscous_friction": 1.0}`` (SI) or
+        ``{"gantry.vertical_support": "fixed"}``."""
+        return {k: v if isinstance(v, str) else float(v)
+                for k, v in sorted(_flat(self.leaves).items())}
 
     @model_validator(mode="after")
     def _numeric_overrides(self) -> PlantConfig:
@@ -452,7 +456,11 @@ def _check_plant_leaves(cfg: ExperimentConfig, origin: str) -> None:
         if key not in params:
             raise ConfigError(f"{where}: not a leaf of the parameter file {path}")
         value = params.value(key)
-        if isinstance(value, bool) or not isinstance(value, int | float):
+        if isinstance(value, str) != isinstance(values[key], str):
+            kind = "a choice (a string)" if isinstance(value, str) else "a number"
+            raise ConfigError(f"{where}: the leaf is {kind} in {path} ({value!r}), got "
+                              f"{values[key]!r}")
+        if isinstance(value, bool) or not isinstance(value, int | float | str):
             raise ConfigError(f"{where}: only a scalar leaf can be overridden, its value in "
                               f"{path} is {value!r}")
     try:

@@ -344,3 +344,34 @@ def test_the_straight_start_pose_hashes_as_a_config_without_it(tmp_path):
 def test_an_unknown_start_pose_is_refused_naming_the_key(tmp_path):
     with pytest.raises(ConfigError, match="tracking.start_pose"):
         load_config(write(tmp_path, 'name = "x"\n[tracking]\nstart_pose = "crouched"\n'))
+
+
+def test_a_choice_leaf_reaches_the_plant(tmp_path):
+    from cosim.parameters import load_parameters
+    from experiments.protocol import make_plant
+
+    cfg = load_config(write(tmp_path, 'name = "x"\n[plant]\nbackend = "compiled"\n'
+                                      '[plant.leaves.gantry]\nvertical_support = "fixed"\n'))
+    assert cfg.plant.leaf_values() == {"gantry.vertical_support": "fixed"}
+    params = load_parameters(cfg.parameter_path()).with_values(cfg.plant.leaf_values())
+    plant = make_plant(cfg, params)
+    plant.enter_initialization_mode(0.0)
+    plant.exit_initialization_mode()
+    try:
+        assert plant.physical_parameters.vertical_support == "fixed"
+    finally:
+        plant.terminate()
+
+
+def test_an_unknown_choice_of_a_leaf_is_refused_by_the_plants_check(tmp_path):
+    path = write(tmp_path, 'name = "x"\n[plant.leaves.gantry]\nvertical_support = "hanging"\n')
+    with pytest.raises(ConfigError, match=r"key 'plant\.leaves': the plant refuses the overrides"
+                                          r".*vertical_support"):
+        load_config(path)
+
+
+def test_a_string_for_a_number_leaf_is_refused_naming_the_leaf(tmp_path):
+    path = write(tmp_path, 'name = "x"\n[plant.leaves.tendon]\nslack = "loose"\n')
+    with pytest.raises(ConfigError, match=r"key 'plant\.leaves\.tendon\.slack': the leaf is a "
+                                          r"number .*got 'loose'"):
+        load_config(path)
