@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import matplotlib
 
@@ -300,9 +300,45 @@ def spread_figure(spreads: Mapping[str, Mapping[str, Sequence[float]]]) -> Figur
     return fig
 
 
+class SweepAxis(NamedTuple):
+    """Where a swept parameter's values sit on a figure's x axis."""
+
+    x: np.ndarray
+    labels: list[str]
+    log: bool
+    """numbers, all positive and spanning a decade: a log axis"""
+    categorical: bool
+    """choices (strings): evenly spaced, drawn as points without joining lines"""
+
+    @property
+    def limits(self) -> tuple[float, float]:
+        """x range with room around the outer values."""
+        x = self.x
+        if self.log:
+            return x.min() / 10**0.15, x.max() * 10**0.15
+        pad = 0.5 if self.categorical else 0.1 * (x.max() - x.min() or 1.0)
+        return x.min() - pad, x.max() + pad
+
+    @property
+    def line(self) -> str:
+        """Matplotlib line style of a series: joined for numbers, none between choices."""
+        return "" if self.categorical else "-"
+
+
+def sweep_axis(values: Sequence[float | str]) -> SweepAxis:
+    """The x axis of a swept parameter's values: numbers on a log axis when positive and
+    spanning a decade, else linear; choices (strings) evenly spaced."""
+    if any(isinstance(v, str) for v in values):
+        return SweepAxis(np.arange(len(values), dtype=float), [str(v) for v in values], False,
+                         True)
+    x = np.asarray(values, float)
+    return SweepAxis(x, [f"{v:g}" for v in x], bool(np.all(x > 0) and x.max() / x.min() >= 10.0),
+                     False)
+
+
 def sweep_figure(
     key: str,
-    values: Sequence[float],
+    values: Sequence[float | str],
     rates: Mapping[int, Mapping[str, Sequence[Interval | None]]],
     speeds: Mapping[int, Mapping[str, Sequence[Interval | None]]] | None,
 ) -> Figure:
@@ -310,10 +346,11 @@ def sweep_figure(
 
     One row per condition; ``rates[cid][kind]`` and ``speeds[cid][kind]`` hold one entry per
     swept value (None where nothing is defined). Types are offset a little along x to be seen.
-    ``speeds`` None (no trial succeeded): success rates only, no empty speed panels.
+    ``speeds`` None (no trial succeeded): success rates only, no empty speed panels. Choices
+    (strings, such as a vertical support) sit at evenly spaced positions, labelled.
     """
-    x = np.asarray(values, float)
-    log = bool(np.all(x > 0) and x.max() / x.min() >= 10.0)
+    axis = sweep_axis(values)
+    x, log = axis.x, axis.log
     cols = 1 if speeds is None else 2
     fig, axes = plt.subplots(
         len(rates), cols, figsize=(5.5 * cols, 3.6 * len(rates)), squeeze=False
@@ -325,8 +362,8 @@ def sweep_figure(
         for k, kind in enumerate(kinds):
             shift = (k - (len(kinds) - 1) / 2) * 0.04
             xk = x * 10**shift if log else x + shift * (x.max() - x.min() or 1.0)
-            style = {"fmt": _MARKERS.get(kind, "o") + "-", "color": COLOURS.get(kind, "tab:gray"),
-                     "capsize": 4}
+            style = {"fmt": _MARKERS.get(kind, "o") + axis.line,
+                     "color": COLOURS.get(kind, "tab:gray"), "capsize": 4}
             errorbar(ax_s, xk, rates[cid][kind], 100.0, label=kind, **style)
             if ax_v is not None and speeds is not None:
                 errorbar(ax_v, xk, speeds[cid][kind], 100.0, label=kind, **style)
@@ -343,8 +380,8 @@ def sweep_figure(
             ax.set_xlabel(key)
             if log:
                 ax.set_xscale("log")
-            ax.set_xlim(ax_s.get_xlim())
-            ax.set_xticks(x, [f"{v:g}" for v in x])
+            ax.set_xlim(axis.limits)
+            ax.set_xticks(x, axis.labels)
             ax.minorticks_off()
             if ax.get_legend_handles_labels()[0]:
                 ax.legend(fontsize=10)
@@ -354,7 +391,7 @@ def sweep_figure(
 
 def sweep_tracking_figure(
     key: str,
-    values: Sequence[float],
+    values: Sequence[float | str],
     spreads: Mapping[str, Sequence[Interval | None]],
     path_deviations: Mapping[int, Mapping[str, Sequence[Interval | None]]],
     displacements: Mapping[int, Mapping[str, Sequence[Interval | None]]],
@@ -369,8 +406,8 @@ def sweep_tracking_figure(
     within the time limit, m, drawn in cm). None where nothing is defined; types are offset a
     little along x, as in :func:`sweep_figure`.
     """
-    x = np.asarray(values, float)
-    log = bool(np.all(x > 0) and x.max() / x.min() >= 10.0)
+    axis = sweep_axis(values)
+    x, log = axis.x, axis.log
     cids = list(path_deviations)
     fig = plt.figure(figsize=(11.0, 3.4 * (1 + len(cids))))
     grid = fig.add_gridspec(1 + len(cids), 2)
@@ -379,18 +416,14 @@ def sweep_tracking_figure(
         (fig.add_subplot(grid[1 + r, 0]), fig.add_subplot(grid[1 + r, 1])) for r in range(len(cids))
     ]
     span = x.max() - x.min() or 1.0
-    xlim = (
-        (x.min() / 10**0.15, x.max() * 10**0.15)
-        if log
-        else (x.min() - 0.1 * span, x.max() + 0.1 * span)
-    )
 
     def shifted(k: int, n: int) -> np.ndarray:
         shift = (k - (n - 1) / 2) * 0.04
         return x * 10**shift if log else x + shift * span
 
     def style(kind: str) -> dict[str, Any]:
-        return {"fmt": "o-", "color": COLOURS.get(kind, "tab:gray"), "capsize": 4, "label": kind}
+        return {"fmt": "o" + axis.line, "color": COLOURS.get(kind, "tab:gray"), "capsize": 4,
+                "label": kind}
 
     for k, kind in enumerate(spreads):
         errorbar(ax_spread, shifted(k, len(spreads)), spreads[kind], 1.0, **style(kind))
@@ -416,8 +449,8 @@ def sweep_tracking_figure(
         ax.set_xlabel(key)
         if log:
             ax.set_xscale("log")
-        ax.set_xlim(xlim)
-        ax.set_xticks(x, [f"{v:g}" for v in x])
+        ax.set_xlim(axis.limits)
+        ax.set_xticks(x, axis.labels)
         ax.minorticks_off()
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=10)

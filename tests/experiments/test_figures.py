@@ -228,3 +228,30 @@ def test_foot_path_legend_tells_types_and_legs_apart_readably_at_900_px(trial):
     # legend text height on a 900 px wide page: points -> pixels at the saved dpi, scaled down
     scale = min(1.0, 900 / (fig.get_figwidth() * 110))
     assert fig.legends[0].get_texts()[0].get_fontsize() * 110 / 72 * scale >= 10.0
+
+
+def test_a_swept_choice_is_drawn_at_even_positions_labelled_by_name():
+    rates = {2: {"naive": [_iv(0.2, 0.1, 0.4, 10), _iv(0.5, 0.3, 0.7, 10)]}}
+    speeds = {2: {"naive": [_iv(1.0, 0.5, 1.5), None]}}
+    tracking = {2: {"naive": [_iv(0.004, 0.003, 0.005), _iv(0.006, 0.005, 0.007)]}}
+    values = ["from_below", "fixed"]
+    for fig in (figures.sweep_figure("gantry.vertical_support", values, rates, speeds),
+                figures.sweep_tracking_figure("gantry.vertical_support", values,
+                                              {"naive": [None, None]}, tracking, tracking)):
+        for ax in fig.get_axes():
+            assert ax.get_xscale() == "linear"
+            assert [t.get_text() for t in ax.get_xticklabels()] == values
+            assert np.allclose(ax.get_xticks(), [0.0, 1.0])
+            assert all(c.lines[0].get_linestyle() == "None" for c in ax.containers)
+
+
+def test_sweep_axis_keeps_numbers_linear_below_a_decade_and_joins_them():
+    axis = figures.sweep_axis([0.3, 1.5])
+    assert np.allclose(axis.x, [0.3, 1.5]) and axis.labels == ["0.3", "1.5"]
+    assert not axis.log and not axis.categorical and axis.line == "-"
+    assert axis.limits == pytest.approx((0.18, 1.62))
+
+
+def test_sweep_axis_gives_choices_room_and_no_joining_line():
+    axis = figures.sweep_axis(["from_below", "fixed"])
+    assert axis.categorical and axis.line == "" and axis.limits == (-0.5, 1.5)
