@@ -1,7 +1,9 @@
-"""Session-wide fixtures: real test FMUs built once per test session (see tests/fmu_builders.py)."""
+"""Session-wide fixtures: real test FMUs built once per test session (see tests/fmu_builders.py),
+and the SIGINT disposition the interrupt tests need."""
 
 from __future__ import annotations
 
+import signal
 from pathlib import Path
 
 import pytest
@@ -12,6 +14,15 @@ from tests.fmu_builders import build_c_fmu, build_casadi_me, build_pythonfmu
 GAIN_DEPENDENCIES = {"y": ["u"]}
 MSD_DEPENDENCIES: dict[str, list[str]] = {"x": [], "v": []}
 COUNTER_DEPENDENCIES = {"doubled": ["n"], "negated": ["flag"], "steps": []}
+
+
+@pytest.fixture
+def python_sigint():
+    """SIGINT handled by Python's default handler, as in a terminal, whatever an earlier test's
+    library left installed (a process that ignores SIGINT never sees it)."""
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, before)
 
 
 @pytest.fixture(scope="session")

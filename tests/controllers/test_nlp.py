@@ -18,14 +18,6 @@ def slow_solver() -> ca.Function:
     })
 
 
-@pytest.fixture
-def python_sigint():
-    """SIGINT handled by Python's default handler, as in a terminal, whatever an earlier test's
-    library left installed (a process that ignores SIGINT never sees it)."""
-    before = signal.signal(signal.SIGINT, signal.default_int_handler)
-    yield
-    signal.signal(signal.SIGINT, before)
-
 
 @pytest.mark.parametrize("delay_s", [0.02, 0.1, 0.25, 0.5])
 def test_a_sigint_during_the_solve_raises_keyboard_interrupt_instead_of_being_swallowed(

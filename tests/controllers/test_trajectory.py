@@ -258,13 +258,6 @@ def test_figure_is_written(trajectory, tmp_path):
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
 
 
-@pytest.fixture
-def python_sigint():
-    """SIGINT handled by Python's default handler, whatever an earlier test's library left."""
-    before = signal.signal(signal.SIGINT, signal.default_int_handler)
-    yield
-    signal.signal(signal.SIGINT, before)
-
 
 @pytest.mark.parametrize("delay_s", np.linspace(0.0, 0.25, 25))
 def test_a_sigint_during_the_design_raises_keyboard_interrupt(params, spec, delay_s,

@@ -11,15 +11,6 @@ import pytest
 from cosim.interrupts import kept_interrupts
 
 
-@pytest.fixture
-def python_sigint():
-    """SIGINT handled by Python's default handler, as in a terminal, whatever an earlier test's
-    library left installed."""
-    before = signal.signal(signal.SIGINT, signal.default_int_handler)
-    yield
-    signal.signal(signal.SIGINT, before)
-
-
 def swallowing_library() -> None:
     """What CasADi's argument conversion does with an exception raised in Python code it
     calls: catch it and go on."""
