@@ -268,18 +268,21 @@ def test_a_plant_leaf_beside_an_override_of_the_same_quantity_is_refused(tmp_pat
 
 
 @pytest.mark.slow
-def test_plant_leaves_reach_the_plant(tmp_path):
+@pytest.mark.parametrize(("table", "field", "value"), [
+    ("[plant.leaves.carriage]\nviscous_friction = 2.5\n", "carriage_viscous_friction", 2.5),
+    ('[plant.leaves.gantry]\nvertical_support = "fixed"\n', "vertical_support", "fixed"),
+])
+def test_plant_leaves_reach_the_plant_numbers_and_choices(tmp_path, table, field, value):
     from cosim.parameters import load_parameters
     from experiments.protocol import make_plant
 
-    cfg = load_config(write(tmp_path, 'name = "x"\n[plant]\nbackend = "compiled"\n'
-                                      '[plant.leaves.carriage]\nviscous_friction = 2.5\n'))
+    cfg = load_config(write(tmp_path, 'name = "x"\n[plant]\nbackend = "compiled"\n' + table))
     params = load_parameters(cfg.parameter_path()).with_values(cfg.plant.leaf_values())
     plant = make_plant(cfg, params)
     plant.enter_initialization_mode(0.0)
     plant.exit_initialization_mode()
     try:
-        assert plant.physical_parameters.carriage_viscous_friction == 2.5
+        assert getattr(plant.physical_parameters, field) == value
     finally:
         plant.terminate()
 
@@ -346,21 +349,10 @@ def test_an_unknown_start_pose_is_refused_naming_the_key(tmp_path):
         load_config(write(tmp_path, 'name = "x"\n[tracking]\nstart_pose = "crouched"\n'))
 
 
-def test_a_choice_leaf_reaches_the_plant(tmp_path):
-    from cosim.parameters import load_parameters
-    from experiments.protocol import make_plant
-
-    cfg = load_config(write(tmp_path, 'name = "x"\n[plant]\nbackend = "compiled"\n'
-                                      '[plant.leaves.gantry]\nvertical_support = "fixed"\n'))
+def test_a_choice_leaf_is_kept_as_its_string(tmp_path):
+    cfg = load_config(write(tmp_path, 'name = "x"\n[plant.leaves.gantry]\n'
+                                      'vertical_support = "fixed"\n'))
     assert cfg.plant.leaf_values() == {"gantry.vertical_support": "fixed"}
-    params = load_parameters(cfg.parameter_path()).with_values(cfg.plant.leaf_values())
-    plant = make_plant(cfg, params)
-    plant.enter_initialization_mode(0.0)
-    plant.exit_initialization_mode()
-    try:
-        assert plant.physical_parameters.vertical_support == "fixed"
-    finally:
-        plant.terminate()
 
 
 def test_an_unknown_choice_of_a_leaf_is_refused_by_the_plants_check(tmp_path):
