@@ -5,7 +5,8 @@ that a C library called (CasADi's argument conversions, ipopt's callbacks). Such
 catch the KeyboardInterrupt the handler raises and go on, and the interrupt is lost: a batch
 told to stop would run to its end. :func:`kept_interrupts` notes every SIGINT and SIGTERM whose
 handler is a Python function while its block runs, and if the block then ends without that
-interrupt, calls the handler once more, so its exception reaches the caller.
+interrupt, calls the handler once more, so its exception reaches the caller; also when the
+block ends with another error (the swallowed interrupt may have made the library fail).
 """
 
 from __future__ import annotations
@@ -25,8 +26,8 @@ Handler = Callable[[int, Any], Any]
 @contextlib.contextmanager
 def kept_interrupts() -> Iterator[None]:
     """Run the block; a SIGINT/SIGTERM handled by a Python function during it is handled again
-    after it if the block swallowed it. Outside the main thread (where no handler runs) it only
-    runs the block."""
+    after it if the block swallowed it, whether the block returned or raised another error.
+    Outside the main thread (where no handler runs) it only runs the block."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -37,9 +38,19 @@ def kept_interrupts() -> Iterator[None]:
             signal.signal(s, _noting(handler, caught))
     try:
         yield
+    except KeyboardInterrupt:
+        raise
+    except Exception:
+        _again(caught)  # the error the swallowed interrupt caused becomes the interrupt's context
+        raise
     finally:
         for s, handler in previous.items():
             signal.signal(s, handler)
+    _again(caught)
+
+
+def _again(caught: list[tuple[int, Handler]]) -> None:
+    """Handle the first noted signal once more (the handlers of interest raise)."""
     for signum, handler in caught[:1]:
         handler(signum, None)
 

@@ -215,7 +215,8 @@ class BipedPlant(PythonUnit):
                 raise InputError(
                     f"gantry.vertical_support = 'fixed' holds the hip at hip_height = "
                     f"{params.hip_height:g} m, where the start pose puts a foot {lift:.4g} m into "
-                    "the ground; start with the knees flexed (start_q_knee_*) or use "
+                    "the ground; start with the feet on the ground (start_pose = "
+                    "'feet_on_ground'; [tracking] start_pose in a config) or use "
                     "'from_below'", unit=self.name, variable="hip_height", time=self.time)
             lift = 0.0
         return pose_coordinates(params, angles.reshape(2, 2), lift,

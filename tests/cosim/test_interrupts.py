@@ -46,6 +46,20 @@ def test_a_sigterm_a_library_swallowed_reaches_its_python_handler_again(python_s
     assert calls == [signal.SIGTERM, signal.SIGTERM]
 
 
+def test_an_error_after_a_swallowed_interrupt_gives_way_to_the_interrupt(python_sigint):
+    with pytest.raises(KeyboardInterrupt) as caught:
+        with kept_interrupts():
+            swallowing_library()
+            raise RuntimeError("the solver failed, since its callback was interrupted")
+    assert isinstance(caught.value.__context__, RuntimeError)
+
+
+def test_an_error_without_a_signal_passes_through(python_sigint):
+    with pytest.raises(ValueError, match="bad input"):
+        with kept_interrupts():
+            raise ValueError("bad input")
+
+
 def test_an_interrupt_the_block_raises_itself_is_raised_once(python_sigint):
     calls = []
 
