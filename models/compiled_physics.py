@@ -63,16 +63,17 @@ def accelerations(y: np.ndarray, ctx: np.ndarray, d: np.ndarray, out: np.ndarray
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _leg(wh: float, wk: float, qk: float, fa: float, fb: float, d: tuple, trig: tuple) -> tuple:
+def _leg(wh: float, wk: float, fa: float, fb: float, d: tuple, trig: tuple) -> tuple:
     """One leg's blocks: D^-1 = [[ia, ib], [ib, ic]] (hip, knee), the carriage coupling B
     (mxa, mxb, mza, mzb), the leg right-hand side (ra, rb) and the leg's velocity terms on the
     carriage (bx, bz). Scalars only (an array argument costs an atomic reference count):
-    hip and knee rates, knee angle, the applied hip and knee torques, the inertial parameters
-    ``d`` = (g, l1, c1, c2, m1, m2, i1, i2) and the leg's (sh, ch, sp, cp)."""
+    hip and knee rates, the applied hip and knee torques, the inertial parameters
+    ``d`` = (g, l1, c1, c2, m1, m2, i1, i2) and the leg's (sh, ch, sp, cp), from which the knee
+    angle's cosine follows (cos(q_hip - phi) for the shank angle phi)."""
     g, l1, c1, c2, m1, m2, i1, i2 = d
     wp = wh - wk
     sh, ch, sp, cp = trig
-    ck = math.cos(qk)
+    ck = ch * cp + sh * sp  # cos(q_knee), within 2 ulp, without a libm call (5 % of a babble)
     jxa, jza = l1 * ch + c2 * cp, l1 * sh + c2 * sp
     mxa, mxb = m1 * c1 * ch + m2 * jxa, -m2 * c2 * cp
     mza, mzb = m1 * c1 * sh + m2 * jza, -m2 * c2 * sp
@@ -104,8 +105,7 @@ def leg_joint_torques(q_hip: float, q_knee: float, dq_hip: float, dq_knee: float
     (inverse dynamics; ``d`` from :func:`pack_inertia`)."""
     phi = q_hip - q_knee
     trig = (math.sin(q_hip), math.cos(q_hip), math.sin(phi), math.cos(phi))
-    ia, ib, ic, _, _, _, _, ra, rb, _, _ = _leg(dq_hip, dq_knee, q_knee, 0.0, 0.0,
-                                                leg_inertia(d), trig)
+    ia, ib, ic, _, _, _, _, ra, rb, _, _ = _leg(dq_hip, dq_knee, 0.0, 0.0, leg_inertia(d), trig)
     det = ia * ic - ib * ib  # M = [[ia, ib], [ib, ic]]^-1
     return ((ic * ddq_hip - ib * ddq_knee) / det - ra,
             (-ib * ddq_hip + ia * ddq_knee) / det - rb)
@@ -152,10 +152,8 @@ def accelerations_with(y: np.ndarray, ctx: np.ndarray, d: np.ndarray, out: np.nd
     m12 = 2.0 * (d[D_M1] + d[D_M2])
     n = N_COORDINATES
     inertia = leg_inertia(d)
-    left = _leg(y[n + 2], y[n + 3], y[3], ctx[fo + 2], ctx[fo + 3], inertia,
-                leg_trig_of(trig, 0))
-    right = _leg(y[n + 4], y[n + 5], y[5], ctx[fo + 4], ctx[fo + 5], inertia,
-                 leg_trig_of(trig, 1))
+    left = _leg(y[n + 2], y[n + 3], ctx[fo + 2], ctx[fo + 3], inertia, leg_trig_of(trig, 0))
+    right = _leg(y[n + 4], y[n + 5], ctx[fo + 4], ctx[fo + 5], inertia, leg_trig_of(trig, 1))
     s_xx, s_xz, s_zz, r_x, r_z = _reduce(d[D_MS] + d[D_MH] + m12, 0.0, d[D_MH] + m12, ctx[fo],
                                          ctx[fo + 1] - (d[D_MH] + m12) * d[D_G], left)
     s_xx, s_xz, s_zz, r_x, r_z = _reduce(s_xx, s_xz, s_zz, r_x, r_z, right)
