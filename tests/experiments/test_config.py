@@ -111,7 +111,8 @@ def test_batch_hash_ignores_workers_and_output_dir_but_not_content(tmp_path):
 
 
 @pytest.mark.parametrize(
-    "name", ["paper.toml", "paper_n20.toml", "compliance_sweep.toml", "drive_voltage_sweep.toml"])
+    "name", ["paper.toml", "paper_n20.toml", "compliance_sweep.toml", "drive_voltage_sweep.toml",
+             "vertical_support.toml"])
 def test_shipped_configs_are_valid(name):
     cfg = load_config(CONFIGS / name)
     assert cfg.name
@@ -169,7 +170,8 @@ def test_plant_backend_reaches_the_plant_and_defaults_to_exudyn(tmp_path):
 
 
 @pytest.mark.parametrize(
-    "name", ["paper.toml", "paper_n20.toml", "compliance_sweep.toml", "drive_voltage_sweep.toml"])
+    "name", ["paper.toml", "paper_n20.toml", "compliance_sweep.toml", "drive_voltage_sweep.toml",
+             "vertical_support.toml"])
 def test_shipped_configs_on_the_compiled_twin_repeat_a_trial_of_each_sweep_point_on_exudyn(name):
     from experiments.grid import expand
 
