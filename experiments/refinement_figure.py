@@ -42,9 +42,9 @@ def learning_curve_figure(curves: Sequence[LearningCurve], names: dict[int, str]
                 point = points.index(repr(sorted(curve.sweep.items())))
                 label = curve.babbling + (f" ({_kv(curve.sweep)})" if len(points) > 1 else "")
                 errorbar(ax, rounds, [getattr(r, attr) for r in curve.rounds], scale,
-                          color=COLOURS.get(curve.babbling, "tab:gray"),
-                          linestyle=_LINES[point % len(_LINES)], marker="o", capsize=3,
-                          label=label)
+                         color=COLOURS.get(curve.babbling, "tab:gray"),
+                         linestyle=_LINES[point % len(_LINES)], marker="o", capsize=3,
+                         label=label)
             ax.set_title(f"{names.get(cid, f'Condition {cid}')}: {title}", fontsize=9)
             ax.set(xlabel="refinement round (0: the paper's attempt)", ylabel=ylabel)
             ax.set_xticks(sorted({r.round for c in mine for r in c.rounds}))

@@ -18,8 +18,8 @@ COUNTER_DEPENDENCIES = {"doubled": ["n"], "negated": ["flag"], "steps": []}
 
 @pytest.fixture
 def python_sigint():
-    """SIGINT handled by Python's default handler, as in a terminal, whatever an earlier test's
-    library left installed (a process that ignores SIGINT never sees it)."""
+    """SIGINT handled by Python's default handler, as in a terminal, however the suite was
+    started (a background job of a shell without job control starts with SIGINT ignored)."""
     before = signal.signal(signal.SIGINT, signal.default_int_handler)
     yield
     signal.signal(signal.SIGINT, before)

@@ -18,7 +18,6 @@ def slow_solver() -> ca.Function:
     })
 
 
-
 @pytest.mark.parametrize("delay_s", [0.02, 0.1, 0.25, 0.5])
 def test_a_sigint_during_the_solve_raises_keyboard_interrupt_instead_of_being_swallowed(
         delay_s, python_sigint):

@@ -112,8 +112,9 @@ def test_trial_resumed_after_babbling_gives_the_metrics_of_an_uninterrupted_tria
 
 
 def _sigint_as_in_a_terminal() -> None:
-    """The runner started with SIGINT at its default, as from a shell; a child inherits an
-    ignored SIGINT, and a library used by an earlier test in this process may have left it so."""
+    """The runner started with SIGINT at its default, as from a terminal: a child inherits an
+    ignored SIGINT, and a suite started as a background job of a shell without job control
+    runs with SIGINT ignored."""
     signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
