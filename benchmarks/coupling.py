@@ -11,8 +11,10 @@ communication point of a run, against the reference interpolated there.
 1. Fixed-step Jacobi, zero-order hold: the largest step h = 5 ms / n that meets the target
    ``--target`` (default 1e-3 rad), by bisection over n; ``fixed_steps`` counts its unit steps
    (plant and tendons every h, tracker every 5 ms).
-2. Adaptive Jacobi (linear extrapolation, base and minimum step 0.1 ms, maximum 5 ms): the
-   loosest ``rtol`` of the series 1e-2, 7e-3, 4.9e-3, ... (factor 0.7) that meets the target;
+2. Adaptive Jacobi (linear extrapolation of the tension and the excursion rate; the excursion,
+   which the tendon unit carries on with its rate, at its value at each step's start; the
+   sampled PWM held; base and minimum step 0.1 ms, maximum 5 ms): the loosest ``rtol`` of the
+   series 1e-1, 7e-2, 4.9e-2, ... (factor 0.7) that meets the target;
    ``adaptive_steps`` counts every unit step it took, rolled-back attempts included;
    ``adaptive_max_error_rad`` is its error.
 3. ``overhead_per_step_us``: the adaptive bookkeeping (state save, histories, error estimate)
@@ -141,8 +143,8 @@ def fixed(drive: Drive, ref: Recorder, duration: float, target: float) -> tuple[
 
 
 def adaptive(drive: Drive, ref: Recorder, duration: float, target: float) -> dict:
-    """The loosest rtol of 1e-2, 7e-3, ... meeting ``target``, and what it took."""
-    rtol = 1e-2
+    """The loosest rtol of 1e-1, 7e-2, ... meeting ``target``, and what it took."""
+    rtol = 1e-1
     while rtol > 1e-5:
         control = StepControl(rtol=rtol, atol=1e-9, min_step=BASE, max_step=MAX_STEP)
         master = Master(split(drive, BASE, control).build(BASE))

@@ -8,7 +8,11 @@ points and the polynomial through them, ``p(t0 + tau) = a0 + a1 tau + a2 tau^2``
   so its inputs follow the polynomial within the step: a coupling error of order ``order + 1``;
 - any other target holds one value over the step, the polynomial's mean
   ``a0 + a1 h / 2 + a2 h^2 / 3``: a held value cannot do better than second order, which linear
-  extrapolation already reaches.
+  extrapolation already reaches;
+- an input the target carries on itself with a paired rate input
+  (:meth:`~cosim.unit.Unit.carried_inputs`, the tendon drive's excursions) receives ``p(t0)``:
+  the mean would start the unit's own ramp half a step ahead, an offset of ``rate * h / 2`` that
+  makes the coupling first order whatever the extrapolation.
 Order 0 is the zero-order hold: the last value, as the fixed-step schemes move it.
 
 The same history gives the coupling error estimate of an adaptive step: when the source reaches
@@ -122,6 +126,9 @@ class ExtrapolatedTransfer:
         self.history = History(transfer.order)
         self.peak = [0.0] * len(transfer.source_vrs)
         self.derivatives = target.can_interpolate_inputs and transfer.order > 0
+        carried = target.carried_inputs()
+        self.held_mean = [vr not in carried for vr in transfer.target_vrs]
+        self.all_mean = all(self.held_mean)
         self.refresh = False  # read again once the inputs at the start of a step are written
         self._set_derivatives = target.set_real_input_derivatives
 
@@ -170,8 +177,13 @@ class ExtrapolatedTransfer:
                 self._set_derivatives(tr.target_vrs, 2, [2.0 * c for c in a2])
             return
         half, third = 0.5 * h, h * h / 3.0
-        tr.set(tr.target_vrs, [a + half * b + third * c for a, b, c in zip(a0, a1, a2,
-                                                                           strict=True)])
+        if self.all_mean:
+            tr.set(tr.target_vrs, [a + half * b + third * c for a, b, c in zip(a0, a1, a2,
+                                                                               strict=True)])
+            return
+        tr.set(tr.target_vrs, [a + half * b + third * c if mean else a
+                               for a, b, c, mean in zip(a0, a1, a2, self.held_mean,
+                                                        strict=True)])
 
     def snapshot(self) -> Any:
         return self.history.snapshot(), self.peak

@@ -40,17 +40,18 @@ def _monolithic() -> np.ndarray:
     return _run(s, PWM_STEP)
 
 
-def _split(h: float) -> np.ndarray:
+def _split(h: float, extrapolation: str = "zoh") -> np.ndarray:
     s = System("split")
     rate = int(round(PWM_STEP / h))
     s.add_unit(BabblingUnit("babbler", kind="naive", seed=3), rate=rate)
     s.add_unit(BipedPlant("plant", mode="split", **START))
     s.add_unit(TendonMotorUnit("tendons"))
     for m in MOTORS:
-        s.connect(f"babbler.pwm_{m}", f"tendons.pwm_{m}")
-        s.connect(f"tendons.tension_{m}", f"plant.tension_{m}")
-        s.connect(f"plant.excursion_{m}", f"tendons.excursion_{m}")
-        s.connect(f"plant.excursion_rate_{m}", f"tendons.excursion_rate_{m}")
+        s.connect(f"babbler.pwm_{m}", f"tendons.pwm_{m}")  # sampled: held
+        s.connect(f"tendons.tension_{m}", f"plant.tension_{m}", extrapolation=extrapolation)
+        s.connect(f"plant.excursion_{m}", f"tendons.excursion_{m}", extrapolation=extrapolation)
+        s.connect(f"plant.excursion_rate_{m}", f"tendons.excursion_rate_{m}",
+                  extrapolation=extrapolation)
     return _run(s, h)
 
 
@@ -74,3 +75,17 @@ def test_split_mode_converges_to_the_monolithic_plant_with_gearhead_stick():
     print(f"split vs monolithic: {error_1ms:.2e} rad at 1 ms, {error_05ms:.2e} rad at 0.5 ms")
     assert error_1ms < 0.002
     assert error_05ms < 0.6 * error_1ms
+
+
+@pytest.mark.slow
+def test_linear_extrapolation_cuts_the_split_coupling_error_fivefold():
+    """The unit carries its excursions on with their rates, so the master gives them their
+    value at the step's start (their mean would offset them by rate * h / 2, an error as large
+    as the zero-order hold's) and the tension the mean of its linear extrapolation. Measured on
+    this babbling: 1.08e-4 / 5.64e-5 rad at 1 / 0.5 ms against the hold's 5.87e-4 / 2.72e-4."""
+    mono = _monolithic()
+    for h in (0.001, 0.0005):
+        linear = np.abs(mono[:, 1:] - _split(h, "linear")[:, 1:]).max()
+        held = np.abs(mono[:, 1:] - _split(h)[:, 1:]).max()
+        print(f"h = {h * 1e3:g} ms: linear {linear:.2e} rad, zoh {held:.2e} rad")
+        assert linear < 0.3 * held

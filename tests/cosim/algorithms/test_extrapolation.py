@@ -68,6 +68,27 @@ def test_held_inputs_get_the_polynomial_mean_over_the_step():
     assert master.value("dst.u") == pytest.approx(0.25, abs=1e-15)
 
 
+class Carrying(FunctionUnit):
+    """Carries its input ``u`` on itself within a step (as the tendon drive its excursions)."""
+
+    def carried_inputs(self) -> frozenset[int]:
+        return frozenset({self.vr("u")})
+
+
+def test_inputs_a_unit_carries_on_itself_get_the_polynomial_value_at_the_step_start():
+    s = System("ramp")
+    s.add_unit(clock("src"))  # y = t
+    s.add_unit(Carrying("dst", {"u": 0.0, "w": 0.0}, {"y": lambda t, u: u["u"]}))
+    s.connect("src.y", "dst.u", extrapolation="linear")
+    s.connect("src.y", "dst.w", extrapolation="linear")
+    master = Master(s.build(0.1), "jacobi")
+    master.initialize()
+    master.run(0.3)
+    # the step [0.2, 0.3]: the carried input gets y(0.2), the other one the mean 0.25
+    assert master.value("dst.u") == pytest.approx(0.2, abs=1e-15)
+    assert master.value("dst.w") == pytest.approx(0.25, abs=1e-15)
+
+
 def test_extrapolating_an_integer_connection_is_refused():
     s = System("types")
     s.add_unit(FunctionUnit("src", {}, {"n": lambda t, u: 1}, starts={"n": 0}))
