@@ -16,6 +16,9 @@ sweep point and condition, no interval).
 
 ``--claims``: instead, the paper's claims judged on the run (:mod:`experiments.analysis.claims`):
 a table, CSV of the same cells, or :func:`experiments.analysis.claims.claims_document` as JSON.
+With ``--posterior-run DIR`` (a run of the same design over posterior draws) each claim also gets
+its posterior-predictive probability of holding (:mod:`experiments.analysis.predictive_claims`);
+a run over posterior draws itself gives those probabilities in place of a verdict per draw.
 """
 
 from __future__ import annotations
@@ -48,13 +51,23 @@ CSV_COLUMNS = (
 @click.option("--claims", "show_claims", is_flag=True,
               help="Print the paper's claims judged on the run (holds / does not hold / "
               "undecided, 95 % intervals) instead of the per-condition results.")
-def summary(run_dir: Path, fmt: str, show_claims: bool) -> None:
+@click.option("--posterior-run", type=click.Path(file_okay=False, path_type=Path), default=None,
+              help="With --claims: a run of the same design over posterior draws; each claim "
+              "gets its posterior-predictive probability of holding beside the verdict.")
+def summary(run_dir: Path, fmt: str, show_claims: bool, posterior_run: Path | None) -> None:
     """Print RUN_DIR's per-condition results and the comparison with the paper."""
+    from experiments.analysis import predictive_claims as predictive
     from experiments.analysis.summary import summarise_run, summary_document
 
+    if posterior_run is not None and not show_claims:
+        raise click.UsageError("--posterior-run goes with --claims")
     run = summarise_run(run_dir)
-    if show_claims:
-        click.echo(_claims(run, fmt), nl=fmt != "csv")
+    if show_claims and predictive.is_posterior_run(run):
+        click.echo(_predictive(run, fmt), nl=fmt != "csv")
+    elif show_claims:
+        probabilities = (None if posterior_run is None
+                         else predictive.probabilities_by_key(summarise_run(posterior_run)))
+        click.echo(_claims(run, fmt, probabilities), nl=fmt != "csv")
     elif fmt == "json":
         click.echo(json.dumps(_document(run), indent=2, allow_nan=False))
     elif fmt == "csv":
@@ -74,7 +87,8 @@ def _document(run: Any) -> dict[str, Any]:
     return document
 
 
-def _claims(run: Any, fmt: str) -> str:
+def _claims(run: Any, fmt: str, probabilities: dict[str, Any] | None) -> str:
+    from experiments.analysis import predictive_claims as predictive
     from experiments.analysis.claims import (
         CLAIMS_HEAD,
         CLAIMS_NOTE,
@@ -84,23 +98,77 @@ def _claims(run: Any, fmt: str) -> str:
     )
 
     evaluated = evaluate_claims(run)
+    extra = [] if probabilities is None else [predictive.PROBABILITY_HEAD]
+
+    def rows(results: Any) -> list[list[str]]:
+        cells = claim_rows(results)
+        if probabilities is None:
+            return cells
+        return [[*row, _probability(probabilities, r.claim.key)]
+                for row, r in zip(cells, results, strict=True)]
+
     if fmt == "json":
-        return json.dumps(claims_document(evaluated), indent=2, allow_nan=False)
+        document = claims_document(evaluated)
+        for point in document if probabilities is not None else []:
+            for claim in point["claims"]:
+                p = probabilities.get(claim["key"])
+                claim["posterior_predictive"] = None if p is None else {
+                    "probability": p.probability.estimate, "low": p.probability.low,
+                    "high": p.probability.high, "draws": p.draws, "verdicts": p.verdicts}
+        return json.dumps(document, indent=2, allow_nan=False)
     if fmt == "csv":
         buffer = io.StringIO()
         writer = csv.writer(buffer, lineterminator="\n")
-        writer.writerow(["sweep", *CLAIMS_HEAD])
+        writer.writerow(["sweep", *CLAIMS_HEAD, *extra])
         for point, results in evaluated:
             sweep = ", ".join(f"{k} = {v}" for k, v in sorted(point.items()))
-            writer.writerows([sweep, *row] for row in claim_rows(results))
+            writer.writerows([sweep, *row] for row in rows(results))
         return buffer.getvalue()
     out = []
     for point, results in evaluated:
         label = f" at {', '.join(f'{k} = {v}' for k, v in sorted(point.items()))}" if point else ""
         out += [f"The paper's claims on this run{label}:", ""]
-        for number, row in enumerate(claim_rows(results), start=1):
-            out += [*_claim_block(number, dict(zip(CLAIMS_HEAD, row, strict=True))), ""]
-    return "\n".join([*out, *textwrap.wrap(CLAIMS_NOTE, CLAIMS_WIDTH)])
+        for number, row in enumerate(rows(results), start=1):
+            out += [*_claim_block(number, dict(zip([*CLAIMS_HEAD, *extra], row, strict=True))),
+                    ""]
+    note = CLAIMS_NOTE + ("" if probabilities is None else " " + predictive.PREDICTIVE_NOTE)
+    return "\n".join([*out, *textwrap.wrap(note, CLAIMS_WIDTH)])
+
+
+def _probability(probabilities: dict[str, Any], key: str) -> str:
+    from experiments.analysis.predictive_claims import format_probability
+
+    p = probabilities.get(key)
+    return "n/a" if p is None else format_probability(p)
+
+
+def _predictive(run: Any, fmt: str) -> str:
+    """The claims of a run over posterior draws: each one's probability of holding."""
+    from experiments.analysis import predictive_claims as predictive
+
+    points = predictive.predictive_claims(run)
+    if fmt == "json":
+        return json.dumps(predictive.predictive_document(points), indent=2, allow_nan=False)
+    head = ["sweep", "claim", "holds", "does not hold", "undecided", "draws", "probability",
+            "low", "high"]
+    if fmt == "csv":
+        buffer = io.StringIO()
+        writer = csv.writer(buffer, lineterminator="\n")
+        writer.writerow(head)
+        for point, claims in points:
+            sweep = ", ".join(f"{k} = {v}" for k, v in sorted(point.items()))
+            writer.writerows([sweep, p.key, *p.verdicts.values(), p.draws,
+                              p.probability.estimate, p.probability.low, p.probability.high]
+                             for p in claims)
+        return buffer.getvalue()
+    out = []
+    for point, claims in points:
+        label = f" at {', '.join(f'{k} = {v}' for k, v in sorted(point.items()))}" if point else ""
+        out += [f"The paper's claims over the posterior draws{label}:", ""]
+        for number, p in enumerate(claims, start=1):
+            out += textwrap.wrap(f"{number:>2}. {p.statement}", CLAIMS_WIDTH)
+            out += [f"    P(holds) = {predictive.format_probability(p)}", ""]
+    return "\n".join([*out, *textwrap.wrap(predictive.PREDICTIVE_NOTE, CLAIMS_WIDTH)])
 
 
 CLAIMS_WIDTH = 100
@@ -119,7 +187,9 @@ def _claim_block(number: int, cells: dict[str, str]) -> list[str]:
                  f"this run: {cells['this run: quantity']} = {cells['estimate [95 % CI]']}, "
                  f"claim {cells['relation']}",
                  f"n: {cells['n']}",
-                 f"perfect-map bound: {cells['perfect-map bound']}"):
+                 f"perfect-map bound: {cells['perfect-map bound']}",
+                 *(f"P(holds), posterior predictive: {cells[k]}" for k in cells
+                   if k.startswith("P(holds)"))):
         lines += textwrap.wrap(text, CLAIMS_WIDTH, initial_indent=indent,
                                subsequent_indent=indent + "  ", break_on_hyphens=False)
     return lines

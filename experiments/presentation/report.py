@@ -31,6 +31,7 @@ import numpy as np
 from cosim.parameters import load_parameters
 from experiments import paper_reference
 from experiments.analysis import claims
+from experiments.analysis import predictive_claims as predictive
 from experiments.analysis.refinement_summary import has_refinement
 from experiments.analysis.statistics import Interval, mean_interval
 from experiments.analysis.summary import (
@@ -74,17 +75,23 @@ def write_report(
     *,
     animation_s: float = ANIMATION_SECONDS,
     progress: bool | None = None,
+    posterior_run: str | Path | None = None,
 ) -> Path:
     """Write the figures and the HTML report of RUN_DIR; return the HTML file's path.
 
     ``animation_s`` is the simulated time shown in the tracking GIF (0: no animation).
+    ``posterior_run``: a run of the same design over posterior draws, whose claims'
+    posterior-predictive probabilities of holding stand beside this run's verdicts
+    (:mod:`experiments.analysis.predictive_claims`). A run over posterior draws shows its own.
     ``progress`` shows the report's parts on stderr as they are built: a bar on a terminal, a
     line every few seconds elsewhere (None: only on a terminal).
     """
     summary = summarise_run(run_dir)
+    probabilities = (None if posterior_run is None else
+                     predictive.probabilities_by_key(summarise_run(posterior_run)))
     out = Path(out_dir) if out_dir is not None else summary.run_dir / REPORT_DIR_NAME
     out.mkdir(parents=True, exist_ok=True)
-    sections = _Sections(summary, out, animation_s)
+    sections = _Sections(summary, out, animation_s, probabilities)
     sections.build(progress)
     _write_atomically(out / TABLES_NAME, sections.markdown_text())
     page = out / "index.html"
@@ -101,8 +108,10 @@ def _write_atomically(path: Path, text: str) -> None:
 class _Sections:
     """Builds figures and HTML fragments of a report in order; knows where files go."""
 
-    def __init__(self, summary: RunSummary, out: Path, animation_s: float) -> None:
+    def __init__(self, summary: RunSummary, out: Path, animation_s: float,
+                 probabilities: dict[str, predictive.PredictiveClaim] | None = None) -> None:
         self.s = summary
+        self.probabilities = probabilities
         self.out = out
         self.animation_s = animation_s
         self.parts: list[str] = []
@@ -204,16 +213,41 @@ class _Sections:
             self.markdown.append(f"## This run beside the paper{label}\n\n{table}")
 
     def _claims(self) -> None:
+        if predictive.is_posterior_run(self.s):
+            self._predictive_claims()
+            return
+        head, note = list(claims.CLAIMS_HEAD), claims.CLAIMS_NOTE
+        if self.probabilities is not None:
+            head.append(predictive.PROBABILITY_HEAD)
+            note += " " + predictive.PREDICTIVE_NOTE
         for point, results in claims.evaluate_claims(self.s):
             label = f" ({_kv(point)})" if point else ""
             rows = claims.claim_rows(results)
-            self.parts.append(f"<h2>The paper's claims on this run{html.escape(label)}</h2>")
-            self.parts.append(_html_table(claims.CLAIMS_HEAD, rows)
-                              + f"<p class='note'>{html.escape(claims.CLAIMS_NOTE)}</p>")
-            table = markdown_table(claims.CLAIMS_HEAD, rows)
-            self.markdown.append(
-                f"## The paper's claims on this run{label}\n\n{table}\n\n{claims.CLAIMS_NOTE}"
-            )
+            if self.probabilities is not None:
+                rows = [[*row, _probability(self.probabilities, r.claim.key)]
+                        for row, r in zip(rows, results, strict=True)]
+            self._claims_table(f"The paper's claims on this run{label}", head, rows, note)
+
+    def _predictive_claims(self) -> None:
+        """A run over posterior draws: each claim's probability of holding, not a table per
+        draw."""
+        by_key = {c.key: c for c in claims.CLAIMS}
+        head = ["claim", "paper", "paper source", "quantity", "relation",
+                predictive.PROBABILITY_HEAD]
+        for point, results in predictive.predictive_claims(self.s):
+            label = f" ({_kv(point)})" if point else ""
+            rows = [[p.statement, by_key[p.key].paper, by_key[p.key].source,
+                     by_key[p.key].quantity,
+                     f"{by_key[p.key].relation} {by_key[p.key].boundary * by_key[p.key].scale:g}",
+                     predictive.format_probability(p)] for p in results]
+            self._claims_table(f"The paper's claims over the posterior draws{label}", head,
+                               rows, f"{claims.CLAIMS_NOTE} {predictive.PREDICTIVE_NOTE}")
+
+    def _claims_table(self, title: str, head: Sequence[str], rows: list[list[str]],
+                      note: str) -> None:
+        self.parts.append(f"<h2>{html.escape(title)}</h2>")
+        self.parts.append(_html_table(head, rows) + f"<p class='note'>{html.escape(note)}</p>")
+        self.markdown.append(f"## {title}\n\n{markdown_table(head, rows)}\n\n{note}")
 
     def _example_figures(self) -> None:
         if not self.example:
@@ -453,6 +487,11 @@ def _comparison_table(groups: list[GroupSummary], rows: dict[str, TrialRow]) -> 
         "a paired t-test of the per-trial alphas (mean of the legs), the same trials in both "
         "conditions, as in the claims table (the paper does not name its test).</p>"
     )
+
+
+def _probability(probabilities: dict[str, predictive.PredictiveClaim], key: str) -> str:
+    p = probabilities.get(key)
+    return "n/a" if p is None else predictive.format_probability(p)
 
 
 def _html_table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
