@@ -28,6 +28,8 @@ Layout of a config (every key but ``name`` has a default; see ``experiments/conf
                   and check that every metric agrees (see :class:`ReferenceConfig`)
     [refinement]  rounds (0: the paper's protocol), conditions: G2P refinement, a second arm
                   beside the paper's (see :class:`RefinementConfig`)
+    [coupling]    with [plant] mode = "split": algorithm, extrapolation, step_s, or rtol, atol,
+                  min_step_s, max_step_s for the adaptive macro step (see :class:`CouplingConfig`)
 
 Overrides (``load_config(path, overrides={"babbling.duration_s": 4})``) use the same dotted keys;
 ``*`` stands for every element of a list (``"conditions.*.time_limit_s"``), ``[id=N]`` for the
@@ -270,6 +272,35 @@ class ReferenceConfig(Section):
     atol: float = Field(1e-9, ge=0.0, le=1.0)
 
 
+class CouplingConfig(Section):
+    """The tendon co-simulated as its own unit (``[plant] mode = "split"``): the tendon-motor
+    unit (:class:`models.tendon_motor.TendonMotorUnit`, the plant's tendon and motor parameters
+    and overrides) coupled to the plant by tension one way and excursion and its rate the other.
+    Gauss-Seidel (the default) steps the babbler or tracker first, as the monolithic protocol
+    does, so that the PWM recorded at a sample is the PWM applied over the step that ended there
+    (Jacobi applies it one control step later, which shifts every training pair by a sample).
+
+    ``extrapolation`` applies to those connections (the sampled PWM is held). Without ``rtol``
+    the macro step is fixed at ``step_s``; with it the adaptive master keeps each step's coupling
+    error within ``rtol``/``atol`` (:class:`cosim.coupling.StepControl`), its steps within
+    [``min_step_s``, ``max_step_s``] (``min_step_s`` is the base step). Times in s; the control
+    step must be a whole multiple of the base step.
+    """
+
+    algorithm: Literal["jacobi", "gauss-seidel"] = "gauss-seidel"
+    extrapolation: Literal["zoh", "linear", "quadratic"] = "linear"
+    step_s: float = Field(5e-4, gt=0.0, le=0.1)
+    rtol: float | None = Field(None, gt=0.0, le=1.0)
+    atol: float = Field(1e-9, gt=0.0)
+    min_step_s: float = Field(1e-4, gt=0.0, le=0.1)
+    max_step_s: float = Field(5e-3, gt=0.0, le=0.1)
+
+    @property
+    def base_step_s(self) -> float:
+        """The system's base step: the fixed macro step, or the adaptive minimum step."""
+        return self.step_s if self.rtol is None else self.min_step_s
+
+
 class RefinementConfig(Section):
     """G2P refinement (not in the paper's protocol): ``rounds`` refinements per condition, each
     retraining the maps on the babbling samples plus the condition's earlier attempts and
@@ -299,6 +330,7 @@ class ExperimentConfig(Section):
     sensitivity: SensitivityConfig | None = None
     reference: ReferenceConfig = Field(default_factory=ReferenceConfig)
     refinement: RefinementConfig = Field(default_factory=RefinementConfig)
+    coupling: CouplingConfig | None = None
     workers: int = Field(2, ge=0, le=1024)
     output_dir: str = "results"
     _source: str = PrivateAttr("<config>")
@@ -313,6 +345,23 @@ class ExperimentConfig(Section):
         if any(s < 0 for s in v):
             raise ValueError("seeds must be >= 0")
         return v
+
+    @model_validator(mode="after")
+    def _coupling(self) -> ExperimentConfig:
+        if self.coupling is not None and self.plant.mode != "split":
+            raise ValueError("[coupling] sets how the tendon is co-simulated, which needs "
+                             "[plant] mode = \"split\"")
+        c = self.coupling or CouplingConfig()
+        if self.plant.mode == "split":
+            key = "coupling.step_s" if c.rtol is None else "coupling.min_step_s"
+            ratio = self.control_step_s / c.base_step_s
+            if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+                raise ValueError(f"control_step_s = {self.control_step_s} s must be a whole "
+                                 f"multiple of {key} = {c.base_step_s} s")
+            if c.rtol is not None and not c.min_step_s <= c.max_step_s:
+                raise ValueError(f"coupling.max_step_s = {c.max_step_s} s is below "
+                                 f"coupling.min_step_s = {c.min_step_s} s")
+        return self
 
     @field_validator("conditions")
     @classmethod
@@ -386,6 +435,8 @@ def hashable(content: dict[str, Any]) -> dict[str, Any]:
         out.pop("refinement")
     if out.get("sensitivity", 0) is None:
         out.pop("sensitivity")
+    if out.get("coupling", 0) is None:
+        out.pop("coupling")
     tracking = out.get("tracking")
     if isinstance(tracking, dict) and tracking.get("start_pose") == "straight":
         out["tracking"] = {k: v for k, v in tracking.items() if k != "start_pose"}

@@ -180,6 +180,56 @@ def make_plant(cfg: ExperimentConfig, params: ParameterSet) -> Unit:
     return UNITS.build("plant", "plant", {**args, **cfg.plant.overrides()})
 
 
+TENDON_SIGNALS = ("tension", "excursion", "excursion_rate")
+"""What crosses between the plant and the tendon-motor unit in split mode, per motor."""
+
+
+def driven_plant(system: Any, driver: Unit, cfg: ExperimentConfig, params: ParameterSet) -> Any:
+    """``driver`` (its PWM outputs) driving the trial's plant in ``system``. In split mode the
+    PWM drives the tendon-motor unit, coupled to the plant by tension one way and excursion and
+    its rate the other (``[coupling]``); the driver is then a sampled unit at the control step."""
+    from fmus.registry import UNITS
+
+    plant = make_plant(cfg, params)
+    if cfg.plant.mode != "split":
+        system.add_unit(driver)
+        system.add_unit(plant)
+        for name in PWM:
+            system.connect(f"{driver.name}.{name}", f"plant.{name}")
+        return system
+    coupling = coupling_of(cfg)
+    system.add_unit(driver, rate=round(cfg.control_step_s / coupling.base_step_s))
+    system.add_unit(plant)
+    tendons = UNITS.build("tendon-motor", "tendons", {"parameter_file": params})
+    system.add_unit(tendons)
+    shared = {v.name for v in tendons.parameters()}
+    for key, value in cfg.plant.overrides().items():
+        if key in shared:  # a tendon or motor override of the plant is the unit's in split mode
+            system.set_parameter(f"tendons.{key}", value)
+    for name in PWM:
+        ch = name.removeprefix("pwm_")
+        system.connect(f"{driver.name}.{name}", f"tendons.{name}", extrapolation="zoh")
+        system.connect(f"tendons.tension_{ch}", f"plant.tension_{ch}",
+                       extrapolation=coupling.extrapolation)
+        for signal in TENDON_SIGNALS[1:]:
+            system.connect(f"plant.{signal}_{ch}", f"tendons.{signal}_{ch}",
+                           extrapolation=coupling.extrapolation)
+    if coupling.rtol is not None:
+        from cosim.coupling import StepControl
+
+        system.set_step_control(StepControl(
+            rtol=coupling.rtol, atol=coupling.atol, min_step=coupling.min_step_s,
+            max_step=coupling.max_step_s))
+    return system
+
+
+def coupling_of(cfg: ExperimentConfig) -> Any:
+    """The config's ``[coupling]``, its defaults when it has none."""
+    from experiments.config.experiment import CouplingConfig
+
+    return cfg.coupling or CouplingConfig()
+
+
 def run_babbling(
     cfg: ExperimentConfig, params: ParameterSet, kind: str, seed: int, report: Progress
 ) -> dict[str, np.ndarray]:
@@ -189,12 +239,9 @@ def run_babbling(
 
     options = getattr(cfg.babbling, kind)
     babbler_cfg = build_dataclass(f"babbling.{kind}", options, cfg.source) if options else None
-    system = System("babbling")
-    system.add_unit(UNITS.build(f"babbling-{kind}", "babbler",
-                                {"seed": seed, "legs": LEGS, "config": babbler_cfg}))
-    system.add_unit(make_plant(cfg, params))
-    for name in PWM:
-        system.connect(f"babbler.{name}", f"plant.{name}")
+    babbler = UNITS.build(f"babbling-{kind}", "babbler",
+                          {"seed": seed, "legs": LEGS, "config": babbler_cfg})
+    system = driven_plant(System("babbling"), babbler, cfg, params)
     system.set_parameter("plant.hip_height", cfg.babbling.hip_height_m)
     names = [f"plant.{v}" for v in BABBLING_VARS] + [f"babbler.{p}" for p in PWM]
     rec = _simulate(system, cfg, cfg.babbling.duration_s, names, report=report)
@@ -246,10 +293,7 @@ def _track(system: Any, tracker: Unit, cfg: ExperimentConfig, params: ParameterS
            report: Progress) -> dict[str, np.ndarray]:
     """``tracker`` driving a new plant in ``system``, placed for the condition, run until the
     success distance or the time limit; the tracking series."""
-    system.add_unit(tracker)
-    system.add_unit(make_plant(cfg, params))
-    for name in PWM:
-        system.connect(f"tracker.{name}", f"plant.{name}")
+    driven_plant(system, tracker, cfg, params)
     system.set_parameter("plant.hip_height", cond.hip_height_m)
     if cfg.tracking.start_pose == "feet_on_ground":
         system.set_parameter("plant.start_pose", "feet_on_ground")
@@ -271,9 +315,13 @@ def _simulate(
     and return its recorded columns, ``"time"`` included."""
     from cosim.master import Master
 
-    built = system.build(base_step=cfg.control_step_s)
-    master = Master(built, algorithm="gauss-seidel")
-    rec = master.record(names, every=1)
+    if cfg.plant.mode == "split":
+        coupling = coupling_of(cfg)
+        base, algorithm = coupling.base_step_s, coupling.algorithm
+    else:
+        base, algorithm = cfg.control_step_s, "gauss-seidel"
+    master = Master(system.build(base_step=base), algorithm=algorithm)
+    rec = master.record(names, every=round(cfg.control_step_s / base))
     master.initialize(start_time=0.0)
     until = None
     if stop_distance_m is not None:

@@ -109,10 +109,10 @@ model TendonMotor "Six tendon motors (DC motor on a PWM driver, gearhead with st
   parameter Real motor_viscous_friction(unit="N.m.s/rad") = 1.0e-7 "viscous friction at the motor shaft";
   parameter Real motor_friction_velocity(unit="rad/s") = 10.0 "regularisation speed of the no-load friction, tanh(w/w_f)";
   parameter Real gearhead_ratio(unit="1") = 21.0 "gear reduction N";
-  parameter Real gearhead_efficiency(unit="1") = 0.859318 "driving efficiency: output torque eta_f N tau_m";
-  parameter Real gearhead_efficiency_back(unit="1") = 0.642 "back-driven efficiency: the load overcomes N tau_m / eta_b";
+  parameter Real gearhead_efficiency(unit="1") = 0.797148 "driving efficiency: output torque eta_f N tau_m";
+  parameter Real gearhead_efficiency_back(unit="1") = 0.644333 "back-driven efficiency: the load overcomes N tau_m / eta_b";
   parameter Real gearhead_efficiency_switch_power(unit="W") = 1.0 "motor power over which the gain switches, tanh(P/P_s)";
-  parameter Real gearhead_coulomb_torque(unit="N.m") = 0.0106697 "breakaway torque of the gearhead's stick at its output (0: no stick)";
+  parameter Real gearhead_coulomb_torque(unit="N.m") = 0.0150943 "breakaway torque of the gearhead's stick at its output (0: no stick)";
   parameter Real gearhead_stick_stiffness(unit="N.m/rad") = 50.0 "bristle stiffness of the stick";
   parameter Real gearhead_stick_damping(unit="N.m.s/rad") = 0.025 "bristle damping of the stick";
   parameter Real routing_spool_radius(unit="m") = 0.008 "spool radius";

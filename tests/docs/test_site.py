@@ -28,6 +28,7 @@ CONFIG_PREFIXES = {
     "ConditionConfig": "conditions.",
     "ReferenceConfig": "reference.",
     "RefinementConfig": "refinement.",
+    "CouplingConfig": "coupling.",
 }
 
 

@@ -173,7 +173,7 @@ def test_kinematics_uses_the_parameter_file_lengths(params):
 # -- the reader ----------------------------------------------------------------------------------
 def test_reader_gives_the_paper_geometry(leg):
     assert (leg.thigh_length_m, leg.shank_length_m, leg.foot_radius_m) == (0.20, 0.20, 0.015)
-    limits = ((-1.20764, 1.47483), (-0.100638, 2.37448))  # stage 2's best point
+    limits = ((-1.12903, 1.16348), (-0.0585587, 2.22727))  # stage 2's best point
     assert (leg.hip_limits_rad, leg.knee_limits_rad) == limits
     np.testing.assert_array_equal(leg.moment_arm_matrix,
                                   [[0.015, 0.0], [-0.015, 0.015], [0.0, -0.015]])

@@ -23,7 +23,7 @@ def test_tendon_motor_mo_runs_as_the_numba_unit(backend):
     unit = ModelicaUnit("drive", TENDON_MOTOR_MO, "TendonMotor", parameter_file=PAPER_BIPED,
                         backend=backend)
     y, x = run(unit, lambda u: u.states())
-    assert unit.substeps_for(0.005) == 48
+    assert unit.substeps_for(0.005) == 50
     assert np.abs(y_ref[:, :6]).max() > 30.0 and (y_ref[:, :6] == 0.0).any()  # taut and slack
     np.testing.assert_allclose(x, x_ref, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(y, y_ref, rtol=0.0, atol=1e-9)
