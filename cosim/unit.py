@@ -49,12 +49,16 @@ class Unit:
     can_interpolate_inputs: bool = False
     provides_directional_derivatives: bool = False
 
+    def input_rates(self) -> tuple[tuple[str, str], ...]:
+        """(input, the input that is its rate) pairs of Real inputs the unit carries on itself
+        within a step, ``e(t0 + tau) = e + de/dt tau`` (override; default: none)."""
+        return ()
+
     def carried_inputs(self) -> frozenset[int]:
-        """Value references of the Real inputs the unit carries on itself within a step, each
-        with a paired rate input (``e(t0 + tau) = e + de/dt tau``). An extrapolating master
-        gives such an input its value at the step's start, not its mean over the step, which
-        the unit's own extrapolation would shift by half a step (override; default: none)."""
-        return frozenset()
+        """Value references of the inputs of :meth:`input_rates`. An extrapolating master gives
+        such an input its value at the step's start, not its mean over the step, which the
+        unit's own extrapolation would shift by half a step."""
+        return frozenset(self.vr(value) for value, _ in self.input_rates())
 
     def __init__(self, name: str) -> None:
         self.name = name

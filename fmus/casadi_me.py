@@ -32,9 +32,8 @@ from pathlib import Path
 import casadi as ca
 import fmpy
 
-from cosim.fmi.model_description import INPUT_RATES_ANNOTATION
 from fmus.errors import FMUExportError
-from fmus.model_description_repair import write_unit_definitions
+from fmus.model_description_repair import declare_input_rates, write_unit_definitions
 from fmus.native_model import NativeModel
 
 MODEL_DESCRIPTION = "modelDescription.xml"
@@ -197,20 +196,9 @@ def repair(xml: bytes, model: NativeModel) -> bytes:
                 structure.remove(unknown)
     write_unit_definitions(root, [e.get("unit") for e in variables if e.get("unit")])
     if model.input_rates:
-        _declare_input_rates(root, model.input_rates)
+        declare_input_rates(root, model.input_rates, 3)
     ET.indent(root)
     return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
-
-
-def _declare_input_rates(root: ET.Element, pairs: tuple[tuple[str, str], ...]) -> None:
-    """The (input, rate input) pairs as the model-level tendon-cosim annotation: the project's
-    importer carries each input on with its rate while it integrates; others hold it."""
-    notes = root.find("Annotations")
-    if notes is None:
-        notes = ET.SubElement(root, "Annotations")  # the schema's last element: appended
-    note = ET.SubElement(notes, "Annotation", {"type": INPUT_RATES_ANNOTATION})
-    for value, rate in pairs:
-        ET.SubElement(note, "InputRate", {"input": value, "rate": rate})
 
 
 def _rewrite(source: Path, target: Path, edit) -> None:

@@ -64,10 +64,13 @@ def _factors(unit: str) -> list[tuple[int, str]]:
 
 def repair_model_description(xml: bytes, variables: Sequence[Variable], fmi: int,
                              description: str | None = None,
-                             starts: Mapping[str, float] | None = None) -> bytes:
+                             starts: Mapping[str, float] | None = None,
+                             input_rates: Sequence[tuple[str, str]] = ()) -> bytes:
     """The repaired text of a pythonfmu (``fmi`` 2) or pythonfmu3 (3) model description.
 
     ``starts``: exact Real start values by name (default: the variables' declared starts).
+    ``input_rates``: (input, rate input) pairs the unit carries on itself, declared as the
+    tendon-cosim annotation (:func:`declare_input_rates`).
     """
     starts = starts or {}
     root = ET.fromstring(xml)
@@ -89,8 +92,33 @@ def repair_model_description(xml: bytes, variables: Sequence[Variable], fmi: int
     write_unit_definitions(root, [v.unit for v in variables if v.type == "Real" and v.unit])
     refs = _references(root, fmi)
     _write_model_structure(root, variables, refs, fmi)
+    if input_rates:
+        declare_input_rates(root, input_rates, fmi)
     ET.indent(root)
     return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
+
+
+def declare_input_rates(root: ET.Element, pairs: Sequence[tuple[str, str]], fmi: int) -> None:
+    """The (input, rate input) pairs as the model-level tendon-cosim annotation: FMI 3's
+    ``<Annotations><Annotation type=...>`` (the schema's last element), FMI 2's
+    ``<VendorAnnotations><Tool name=...><InputRates>`` (before ``ModelVariables``, as its
+    schema orders)."""
+    from cosim.fmi.model_description import INPUT_RATES_ANNOTATION
+
+    if fmi == 3:
+        notes = root.find("Annotations")
+        if notes is None:
+            notes = ET.SubElement(root, "Annotations")
+        note = ET.SubElement(notes, "Annotation", {"type": INPUT_RATES_ANNOTATION})
+    else:
+        notes = root.find("VendorAnnotations")
+        if notes is None:
+            notes = ET.Element("VendorAnnotations")
+            root.insert(list(root).index(root.find("ModelVariables")), notes)
+        tool = ET.SubElement(notes, "Tool", {"name": INPUT_RATES_ANNOTATION})
+        note = ET.SubElement(tool, "InputRates")  # a Tool holds one element of its own
+    for value, rate in pairs:
+        ET.SubElement(note, "InputRate", {"input": value, "rate": rate})
 
 
 def _variable_elements(root: ET.Element, fmi: int) -> dict[str, tuple[ET.Element, ET.Element]]:

@@ -91,7 +91,8 @@ def export_python_fmu(
         staged = out.with_name(f".{out.name}.{os.getpid()}.partial")
         try:
             rewrite_archive(built, staged, lambda xml: repair_model_description(
-                xml, unit.variables, fmi, description=description, starts=starts)
+                xml, unit.variables, fmi, description=description, starts=starts,
+                input_rates=unit.input_rates())
                 if repair else xml)
             if runtime == "tendon-cosim":
                 install_runtime(staged)

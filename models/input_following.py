@@ -18,10 +18,6 @@ class InputFollowingUnit(PythonUnit):
     """Base of the drive units: the numba tendon-motor unit and the Modelica unit."""
 
     _aged_vrs: frozenset[int] | set[int] = frozenset()
-    _carried_vrs: frozenset[int] = frozenset()  # the aged inputs that are values, not rates
-
-    def carried_inputs(self) -> frozenset[int]:
-        return self._carried_vrs
 
     def _refresh_outputs(self) -> None:
         raise NotImplementedError

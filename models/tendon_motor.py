@@ -481,8 +481,10 @@ class TendonMotorUnit(InputFollowingUnit):
         self._vr_exc = [self.vr(f"excursion_{ch}") for ch in CHANNELS]
         self._vr_rate = [self.vr(f"excursion_rate_{ch}") for ch in CHANNELS]
         self._aged_vrs = set(self._vr_exc) | set(self._vr_rate)
-        self._carried_vrs = frozenset(self._vr_exc)
         self._vr_out = [[self.vr(f"{o}_{ch}") for ch in CHANNELS] for o in OUTPUT_NAMES]
+
+    def input_rates(self) -> tuple[tuple[str, str], ...]:
+        return tuple((f"excursion_{ch}", f"excursion_rate_{ch}") for ch in CHANNELS)
 
     # -- parameters and state ------------------------------------------------------------------
     def motor_parameters(self) -> MotorParameters:

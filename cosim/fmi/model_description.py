@@ -13,9 +13,12 @@ FMI value references are unique only per type in FMI 2.0 and aliases share one, 
 of an array share one, so then the unit numbers its variables by position and keeps the FMI
 reference in ``fmi_vr`` and the element's place in the array in ``fmi_index``.
 
-An FMI 3 model-level ``<Annotation type="tendon-cosim">`` may pair Real inputs with their rate
-inputs, ``<InputRate input="e" rate="e_rate"/>`` (``e_rate`` is de/dt); they become
-``input_rates``, which the ME integration follows (:class:`cosim.fmi.me_integration.RateInputs`).
+An FMI 3 model-level ``<Annotation type="tendon-cosim">`` (FMI 2: ``<VendorAnnotations><Tool
+name="tendon-cosim"><InputRates>``) may pair Real inputs with their rate inputs,
+``<InputRate input="e" rate="e_rate"/>`` (``e_rate`` is de/dt); they become ``input_rates``:
+the FMU carries such an input on with its rate (CS), or the ME integration does
+(:class:`cosim.fmi.me_integration.RateInputs`), and the master gives it its value at each
+step's start.
 """
 
 from __future__ import annotations
@@ -39,8 +42,9 @@ CONTRACT_TYPE: dict[str, str] = {
 }
 _CAUSALITY = {"structuralParameter": "parameter"}
 INPUT_RATES_ANNOTATION = "tendon-cosim"
-"""The ``type`` of the FMI 3 ``<Annotation>`` whose ``<InputRate input= rate=/>`` entries pair
-an input with the input that is its time derivative."""
+"""The ``type`` of the FMI 3 ``<Annotation>`` (the ``name`` of the FMI 2 ``<VendorAnnotations>
+<Tool>``) whose ``<InputRate input= rate=/>`` entries pair an input with the input that is its
+time derivative."""
 
 
 @dataclass(frozen=True)
@@ -371,7 +375,9 @@ def _input_rates(root: Any, variables: tuple[Variable, ...],
         return ()
     inputs = {v.name for v in variables if v.causality == "input" and v.type == "Real"}
     pairs = []
-    for note in root.findall(f"Annotations/Annotation[@type='{INPUT_RATES_ANNOTATION}']"):
+    notes = [*root.findall(f"Annotations/Annotation[@type='{INPUT_RATES_ANNOTATION}']"),
+             *root.findall(f"VendorAnnotations/Tool[@name='{INPUT_RATES_ANNOTATION}']/InputRates")]
+    for note in notes:
         for entry in note.findall("InputRate"):
             pair = (entry.get("input"), entry.get("rate"))
             bad = [n for n in pair if n not in inputs]

@@ -132,11 +132,10 @@ class FMUUnit(Unit):
             "instantiate")
         self._apply_start_values()
 
-    def carried_inputs(self) -> frozenset[int]:
-        """The inputs the model description pairs with a rate input (``InputRate``): the FMU
-        (CS) or this importer's integration (ME) carries them on within a step."""
-        return frozenset(self.variable(v).value_reference
-                         for v, _ in self.description.input_rates)
+    def input_rates(self) -> tuple[tuple[str, str], ...]:
+        """The pairs the model description declares (``InputRate``): the FMU (CS) or this
+        importer's integration (ME) carries each input on with its rate within a step."""
+        return self.description.input_rates
 
     def _paired_rate_inputs(self) -> RateInputs | None:
         """The input-rate pairs of an ME FMU's model description (None without any)."""

@@ -65,6 +65,9 @@ class ModelicaUnit(InputFollowingUnit):
         self._dirty = True
         super().__init__(name, **overrides)
 
+    def input_rates(self) -> tuple[tuple[str, str], ...]:
+        return tuple(self.model.input_rates.items())
+
     def declare(self) -> None:
         m = self.model
         for v in m.parameters:
@@ -81,7 +84,6 @@ class ModelicaUnit(InputFollowingUnit):
         self._vr_u = [self.vr(v.name) for v in m.inputs]
         self._vr_y = [self.vr(v.name) for v in m.outputs]
         self._aged_vrs = {self._vr_u[i] for pair in rate_pairs(m) for i in pair}
-        self._carried_vrs = frozenset(self._vr_u[value] for value, _ in rate_pairs(m))
         self._output_at = output_at_function(m)
 
     # -- lifecycle -----------------------------------------------------------------------------

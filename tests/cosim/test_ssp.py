@@ -208,6 +208,19 @@ def test_cli_simulates_an_ssp_archive(archive, tmp_path):
     assert len(out.read_text().splitlines()) == 52  # header + t = 0 .. 0.5 s at 0.01 s
 
 
+def test_cli_tolerance_on_an_ssp_of_stateless_fmus_names_each_missing_capability(archive,
+                                                                                tmp_path):
+    from experiments.cli import cli
+
+    out = tmp_path / "run.csv"
+    result = CliRunner().invoke(cli, ["simulate", str(archive), "--out", str(out),
+                                      "--tolerance", "1e-3"])
+    assert result.exit_code == 2
+    for unit in ("msd", "gain", "gain2", "counter"):
+        assert f"unit '{unit}' cannot get/set state (canGetAndSetFMUstate)" in result.output
+    assert not out.exists()
+
+
 def test_cli_refuses_a_malformed_ssp_with_a_clear_message(archive, tmp_path):
     from experiments.cli import cli
 

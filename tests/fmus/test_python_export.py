@@ -119,6 +119,8 @@ def test_fmu_declares_the_units_variables_dependencies_and_capabilities(python_f
                 assert set(mine.depends_on) == set(theirs.depends_on), mine.name
         assert fmu.can_get_set_state == native.can_get_set_state
         assert fmu.can_handle_variable_step == native.can_handle_variable_step
+        assert fmu.input_rates() == native.input_rates()  # the tendon drive's excursions
+        assert bool(native.input_rates()) == (kind in ("tendon-motor", "modelica"))
 
 
 def test_fmi2_model_structure_lists_dependencies_and_initial_unknowns(python_fmus):
