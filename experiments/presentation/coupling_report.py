@@ -10,14 +10,16 @@
 - ``coupling_adaptive_steps.png``: the steps the adaptive master chose over the track, per
   stiffness, at the loosest tolerance of the study.
 
-    python -m experiments.presentation.coupling_report experiments/configs/coupling_study.toml
+    python -m experiments.presentation.coupling_report experiments/configs/coupling_study.toml \
+        [--workers N] [--dask ADDRESS] [--out DIR]
+
+The points run on the batch runner (SQLite store in the run directory: a second run resumes).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -137,10 +139,16 @@ def draw(result: Path) -> list[Path]:
 def main() -> None:
     parser = argparse.ArgumentParser(description="Run the coupling study and draw its figures.")
     parser.add_argument("config", type=Path, help="the study's TOML file")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="local worker processes (default: the file's workers; 0: here)")
+    parser.add_argument("--dask", default=None, help="scheduler address of a Dask cluster")
+    parser.add_argument("--out", type=Path, default=None,
+                        help="run directory (default: <output_dir>/<name>)")
     args = parser.parse_args()
     study = load_study(args.config)
-    out = Path(study.output_dir) / study.name
-    result = run_study(study, out, report=lambda text: print(text, file=sys.stderr))
+    out = args.out or Path(study.output_dir) / study.name
+    result = run_study(study, out, workers=args.workers, dask_address=args.dask,
+                       show_progress=True)
     for path in draw(result):
         print(path)
 

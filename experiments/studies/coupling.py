@@ -18,15 +18,16 @@ None, never NaN); the unit steps taken (rolled-back attempts included) and the w
 An adaptive point also keeps the sizes of its accepted steps.
 
 Run by :func:`run_study` over the grid of a :class:`CouplingStudy` (the TOML file
-``experiments/configs/coupling_study.toml``), in one process; the presentation draws the
-figures (:mod:`experiments.presentation.coupling_report`).
+``experiments/configs/coupling_study.toml``) on the batch runner: one trial per point in a
+SQLite store (a second run resumes, skipping finished points), on local worker processes or a
+Dask cluster; the presentation draws the figures
+(:mod:`experiments.presentation.coupling_report`).
 """
 
 from __future__ import annotations
 
 import json
 import time
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -54,6 +55,7 @@ class CouplingStudy(Section):
     adaptive_rtol: list[float] = []
     max_step_s: float = Field(0.02, gt=0)
     tendon_units: list[str] = ["native"]
+    workers: int = Field(2, ge=0, le=1024)
     output_dir: str = "results"
 
 
@@ -232,23 +234,97 @@ def points(study: CouplingStudy) -> list[dict[str, Any]]:
     return grid
 
 
-def run_study(study: CouplingStudy, out: Path,
-              report: Callable[[str], None] = lambda text: None) -> Path:
-    """Run every point; write ``out/coupling_study.json`` (the study and one row per point)."""
-    drive = Drive(study)
-    rows = []
-    references = {}
-    for point in points(study):
-        k = point["stiffness_n_per_m"]
-        if k not in references:
-            references[k] = drive.reference(k)
-        fmu = drive.tendon_fmu(out) if point["tendon_unit"] == "fmu" else None
-        rows.append(run_point(drive, references[k], point, fmu))
-        row = rows[-1]
-        report(f"{k:g} N/m {row['tendon_unit']} {row['algorithm']} {row['extrapolation']} "
-               f"{row.get('step_s', row.get('rtol'))}: error {row['max_joint_error_rad']}, "
-               f"unstable {row['unstable']}, {row['unit_steps']} unit steps")
+STUDY_KEYS = ("duration_s", "control_step_s", "reference_step_s", "max_step_s")
+"""The study's own settings, carried in every point so that a worker can run it alone."""
+
+
+def specs(study: CouplingStudy, fmu: Path | None) -> list[Any]:
+    """One batch-runner trial per point (its row's ``sweep`` holds the point, the study's
+    settings and the tendon FMU's path), in grid order, each keyed by the hash of its point."""
+    from experiments.config import ExperimentConfig
+    from experiments.config.experiment import stable_hash
+    from experiments.trial.spec import TrialSpec
+
+    config = ExperimentConfig(name=study.name)  # the runner's designs: the default path
+    settings = {k: getattr(study, k) for k in STUDY_KEYS}
+    out = []
+    for i, point in enumerate(points(study)):
+        full = {**point, **settings, **({"fmu": str(fmu)} if point["tendon_unit"] == "fmu"
+                                        else {})}
+        h = stable_hash({k: v for k, v in full.items() if k != "fmu"})
+        out.append(TrialSpec(f"point{i:04d}_{h[:10]}", i, "coupling", 0, full, config, h))
+    return out
+
+
+def batch_hash(study: CouplingStudy) -> str:
+    """What decides the study's numbers: its grid and settings (not its name or output)."""
+    from experiments.config.experiment import PROTOCOL_VERSION, stable_hash
+
+    return stable_hash({"coupling_study": study.model_dump(mode="json", exclude={
+        "name", "output_dir", "workers"}), "protocol_version": PROTOCOL_VERSION})
+
+
+_DRIVES: dict[str, tuple[Drive, dict[float, dict[str, np.ndarray]]]] = {}
+
+
+def coupling_trial(spec: Any, progress: Any = None, trajectory: Any = None,
+                   checkpoints: Any = None) -> Any:
+    """The batch runner's trial function of the study: one point's metrics (:func:`run_point`)
+    as the row's metrics, an adaptive point's accepted steps as its series. The path and each
+    stiffness's reference are made once per worker process."""
+    from experiments.trial.protocol import TrialResult
+
+    point = dict(spec.sweep)
+    settings = {k: point.pop(k) for k in STUDY_KEYS}
+    fmu = point.pop("fmu", None)
+    key = json.dumps(settings, sort_keys=True)
+    if key not in _DRIVES:
+        _DRIVES[key] = (Drive(CouplingStudy(stiffness_n_per_m=[1.0], steps_s=[1.0],
+                                            **settings)), {})
+    drive, references = _DRIVES[key]
+    k = point["stiffness_n_per_m"]
+    if k not in references:
+        references[k] = drive.reference(k)
+    row = run_point(drive, references[k], point, Path(fmu) if fmu else None)
+    series = {name: np.asarray(row.pop(name), dtype=float)
+              for name in ("step_times_s", "step_sizes_s") if name in row}
+    return TrialResult(spec.trial_id, row, series)
+
+
+def run_study(study: CouplingStudy, out: Path, *, workers: int | None = None,
+              dask_address: str | None = None, show_progress: bool = False) -> Path:
+    """Run (or resume) every point on the batch runner (SQLite store in ``out``, local worker
+    processes, in this process with ``workers=0``, or a Dask cluster); write
+    ``out/coupling_study.json`` (the study and one row per point, in grid order)."""
+    from experiments.batch.runner import run_specs
+    from experiments.batch.store import ResultStore
+
     out.mkdir(parents=True, exist_ok=True)
+    fmu = None
+    if "fmu" in study.tendon_units:
+        from fmus.python_export import export_python_fmu
+
+        fmu = out / "tendon_motor.fmu"
+        if not fmu.exists():
+            export_python_fmu("tendon-motor", 2, fmu)
+    todo = specs(study, fmu)
+    run_specs(todo, out, batch_hash(study), {"coupling_study": study.model_dump(mode="json")},
+              workers=study.workers if workers is None else workers, dask_address=dask_address,
+              show_progress=show_progress, trial=coupling_trial)
+    with ResultStore(out) as store:
+        rows = {r.trial_id: r for r in store.trials()}
+        failed = [r for r in rows.values() if r.status != "done"]
+        if failed:
+            raise ConfigError(f"{out}: {len(failed)} point(s) of the coupling study did not "
+                              f"finish; first: {failed[0].trial_id}: {failed[0].error}")
+        result = []
+        for spec in todo:
+            row = dict(rows[spec.trial_id].metrics)
+            if "accepted" in row:
+                series = store.load_series(spec.trial_id)
+                row.update(step_times_s=series["step_times_s"].tolist(),
+                           step_sizes_s=series["step_sizes_s"].tolist())
+            result.append(row)
     path = out / "coupling_study.json"
-    path.write_text(json.dumps({"study": study.model_dump(), "points": rows}))
+    path.write_text(json.dumps({"study": study.model_dump(), "points": result}))
     return path
