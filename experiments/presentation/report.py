@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import base64
 import functools
+import hashlib
 import html
 import math
 import os
@@ -132,10 +133,13 @@ class _Sections:
             steps += [("comparison with the paper", self._headline_table),
                       ("the paper's claims", self._claims),
                       ("example figures", self._example_figures)]
-            for point, groups in _by_sweep_point(self.s.groups):
-                label = f"trials at {_kv(point)}" if point else "all trials"
-                steps.append((label, functools.partial(self._point_section, point, groups)))
-            steps.append(("sweep figures", self._sweep_figures))
+            if predictive.is_posterior_run(self.s):
+                steps.append(("posterior draws", self._posterior_draws))
+            else:
+                for point, groups in _by_sweep_point(self.s.groups):
+                    label = f"trials at {_kv(point)}" if point else "all trials"
+                    steps.append((label, functools.partial(self._point_section, point, groups)))
+                steps.append(("sweep figures", self._sweep_figures))
         if has_refinement(self.s.rows):
             steps.append(("refinement learning curves", self._refinement))
         steps += [
@@ -294,6 +298,14 @@ class _Sections:
         self._figure(f"spread{tag}.png", figures.spread_figure(spreads), "Spread per leg")
         self._figure(f"fig7_dfa{tag}.png", figures.dfa_figure(alphas), "DFA alpha (Figure 7)")
         self.parts.append(_dfa_test_table(groups))
+
+    def _posterior_draws(self) -> None:
+        """A run over posterior draws: one line in place of a section per draw."""
+        draws = len(_by_sweep_point(self.s.groups))
+        self.parts.append(
+            f"<h2>Posterior draws</h2><p>{draws} sweep points: the design at each posterior "
+            "draw (its parameters are the point's keys). The claims above pool them; "
+            "<code>tendon-cosim summary RUN_DIR</code> lists every draw's conditions.</p>")
 
     def _sweep_figures(self) -> None:
         if len(self.s.sweep_keys) > 1:
@@ -697,10 +709,17 @@ def _kv(mapping: dict[str, Any]) -> str:
     return ", ".join(f"{k} = {v}" for k, v in sorted(mapping.items()))
 
 
+SLUG_CHARACTERS = 80
+"""Longest sweep label in a file name; a longer one (a posterior draw sets a dozen leaves) is
+named by its hash, so that no figure's name exceeds what a file system takes."""
+
+
 def _slug(point: dict[str, Any]) -> str:
     if not point:
         return ""
     text = "_".join(f"{k.split('.')[-1]}-{v}" for k, v in sorted(point.items()))
+    if len(text) > SLUG_CHARACTERS:
+        return "_point-" + hashlib.sha256(text.encode()).hexdigest()[:12]
     return "_" + "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in text)
 
 

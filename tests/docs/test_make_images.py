@@ -47,3 +47,24 @@ def test_the_results_page_holds_tables_of_a_run():
     page = (ROOT / "docs" / "results.md").read_text(encoding="utf-8")
     inside = page.split("<!-- begin: tables.md -->")[1].split("<!-- end: tables.md -->")[0]
     assert "### This run beside the paper" in inside and "### All trials" in inside
+
+
+def _condition(cid: int, successes: int, trials: int, speed: float | None) -> dict:
+    from experiments.analysis.statistics import wilson_interval
+
+    rate = wilson_interval(successes, trials)
+    return {"id": cid, "trials": trials, "successes": successes,
+            "success_rate": {"estimate": rate.estimate, "low": rate.low, "high": rate.high},
+            "speed_m_s": None if speed is None else {"estimate": speed, "low": None,
+                                                     "high": speed + 0.01}}
+
+
+def test_compliance_table_puts_each_stiffness_kind_and_condition_split_beside_monolithic():
+    make_compliance = _load("make_compliance")
+    split = {"groups": [{"sweep": {"plant.tendon_stiffness": 500.0}, "babbling": "naive",
+                         "conditions": [_condition(2, 3, 4, 0.021)]}]}
+    mono = {"groups": [{"sweep": {"plant.tendon_stiffness": 500.0}, "babbling": "naive",
+                        "conditions": [_condition(2, 0, 4, None)]}]}
+    lines = make_compliance.table(split, mono).splitlines()
+    assert lines[2] == ("| 500 | naive | 2 | 3/4 = 75 % [30, 95]; 2.1 [?, 3.1] cm/s | "
+                        "0/4 = 0 % [0, 49] |")
