@@ -19,6 +19,10 @@
    (``models.perfect_map``) with the same metrics, ``perfect_map.c<k>.*``; it has no
    randomness, so it is tracked once per process and config (:func:`perfect_map_bound`).
 
+In split mode (``[plant] mode = "split"``) every stage co-simulates the tendon-motor unit beside
+the plant (:func:`driven_plant`, coupled as ``[coupling]`` says), its PWM from the babbler or
+tracker, which then steps at the control step as a sampled unit of the finer macro step.
+
 Seeds: ``SeedSequence(seed)`` spawns one child per stage (the babbler's seed, each leg's map),
 so a trial depends only on its seed and config, never on which process runs it or when; tracking
 draws no random numbers. Each stage's generators are made from its own seed when it starts, so
