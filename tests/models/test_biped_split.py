@@ -6,8 +6,8 @@ Tolerance, justified: the Jacobi master holds each tendon tension constant over 
 step h while the tendon-motor unit extrapolates the excursion with its rate, so the coupled
 system is the monolithic one with a zero-order-hold delay of about h on the tension: a
 first-order coupling error. Over 2 s of naive babbling (every joint sweeps more than 0.3 rad;
-in the first 1.5 s the left hip only 0.27 rad) it measures 0.59 mrad at h = 1 ms and 0.27 mrad
-at 0.5 ms with stick, 0.53 and 0.27 mrad without (benchmarks/split_coupling.py, which also runs
+in the first 1.5 s the left hip only 0.27 rad) it measures 1.16 mrad at h = 1 ms and 0.53 mrad
+at 0.5 ms with stick, 1.11 and 0.51 mrad without (benchmarks/split_coupling.py, which also runs
 2.5 and 5 ms). The test checks that the error at
 1 ms is below 2 mrad and that halving h shrinks it at least by a factor 0.6: the split mode
 converges to the monolithic model, so the residual is coupling error, not a modelling mismatch.
@@ -78,11 +78,11 @@ def test_split_mode_converges_to_the_monolithic_plant_with_gearhead_stick():
 
 
 @pytest.mark.slow
-def test_linear_extrapolation_cuts_the_split_coupling_error_fivefold():
+def test_linear_extrapolation_cuts_the_split_coupling_error_severalfold():
     """The unit carries its excursions on with their rates, so the master gives them their
     value at the step's start (their mean would offset them by rate * h / 2, an error as large
     as the zero-order hold's) and the tension the mean of its linear extrapolation. Measured on
-    this babbling: 1.08e-4 / 5.64e-5 rad at 1 / 0.5 ms against the hold's 5.87e-4 / 2.72e-4."""
+    this babbling: 1.52e-4 / 8.23e-5 rad at 1 / 0.5 ms against the hold's 1.16e-3 / 5.33e-4."""
     mono = _monolithic()
     for h in (0.001, 0.0005):
         linear = np.abs(mono[:, 1:] - _split(h, "linear")[:, 1:]).max()
