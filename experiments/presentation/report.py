@@ -129,17 +129,19 @@ class _Sections:
         if self.s.config.get("sensitivity"):
             steps += [("example figures", self._example_figures),
                       ("sensitivity", self._sensitivity)]
+        elif predictive.is_posterior_run(self.s):  # the pooled claims first, then each draw
+            steps += [("the paper's claims", self._claims),
+                      ("comparison with the paper", self._headline_table),
+                      ("example figures", self._example_figures),
+                      ("posterior draws", self._posterior_draws)]
         else:
             steps += [("comparison with the paper", self._headline_table),
                       ("the paper's claims", self._claims),
                       ("example figures", self._example_figures)]
-            if predictive.is_posterior_run(self.s):
-                steps.append(("posterior draws", self._posterior_draws))
-            else:
-                for point, groups in _by_sweep_point(self.s.groups):
-                    label = f"trials at {_kv(point)}" if point else "all trials"
-                    steps.append((label, functools.partial(self._point_section, point, groups)))
-                steps.append(("sweep figures", self._sweep_figures))
+            for point, groups in _by_sweep_point(self.s.groups):
+                label = f"trials at {_kv(point)}" if point else "all trials"
+                steps.append((label, functools.partial(self._point_section, point, groups)))
+            steps.append(("sweep figures", self._sweep_figures))
         if has_refinement(self.s.rows):
             steps.append(("refinement learning curves", self._refinement))
         steps += [
@@ -209,8 +211,9 @@ class _Sections:
             )
 
     def _headline_table(self) -> None:
-        for point, groups in _by_sweep_point(self.s.groups):
-            label = f" ({_kv(point)})" if point else ""
+        posterior = predictive.is_posterior_run(self.s)
+        for j, (point, groups) in enumerate(_by_sweep_point(self.s.groups)):
+            label = f" (posterior draw {j})" if posterior else f" ({_kv(point)})" if point else ""
             self.parts.append(f"<h2>This run beside the paper{html.escape(label)}</h2>")
             self.parts.append(_comparison_table(groups, self._rows()))
             table = markdown_table(COMPARISON_HEAD, comparison_rows(groups, self._rows()))
@@ -304,8 +307,9 @@ class _Sections:
         draws = len(_by_sweep_point(self.s.groups))
         self.parts.append(
             f"<h2>Posterior draws</h2><p>{draws} sweep points: the design at each posterior "
-            "draw (its parameters are the point's keys). The claims above pool them; "
-            "<code>tendon-cosim summary RUN_DIR</code> lists every draw's conditions.</p>")
+            "draw, numbered as above (its parameters are the point's keys, in "
+            "<code>tendon-cosim summary RUN_DIR --format json</code>). The claims above pool "
+            "them.</p>")
 
     def _sweep_figures(self) -> None:
         if len(self.s.sweep_keys) > 1:

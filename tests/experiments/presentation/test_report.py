@@ -180,3 +180,15 @@ def test_report_draws_the_best_and_worst_trial_of_each_cell_from_its_series(
         assert f"({name})</figcaption>" in page
     for pick in picks:
         assert f"only trial {pick.trial_id}" in page
+
+
+def test_a_sweep_label_too_long_for_a_file_name_is_named_by_its_hash():
+    from experiments.presentation.report import SLUG_CHARACTERS, _slug
+
+    short = _slug({"plant.tendon_stiffness": 2000.0})
+    assert short == "_tendon_stiffness-2000.0"
+    draw = {f"plant.leaves.part{i}.quantity_{i}": 0.123456789 * i for i in range(16)}
+    long = _slug(draw)
+    assert long.startswith("_point-") and len(long) < SLUG_CHARACTERS
+    assert long == _slug(dict(reversed(list(draw.items()))))  # the same point, the same name
+    assert long != _slug({**draw, "plant.leaves.part0.quantity_0": 1.0})
