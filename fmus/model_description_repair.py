@@ -16,6 +16,7 @@ import zipfile
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
+from cosim.fmi.model_description import INPUT_RATES_ANNOTATION
 from cosim.variables import Variable
 from fmus.errors import FMUExportError
 
@@ -103,8 +104,6 @@ def declare_input_rates(root: ET.Element, pairs: Sequence[tuple[str, str]], fmi:
     ``<Annotations><Annotation type=...>`` (the schema's last element), FMI 2's
     ``<VendorAnnotations><Tool name=...><InputRates>`` (before ``ModelVariables``, as its
     schema orders)."""
-    from cosim.fmi.model_description import INPUT_RATES_ANNOTATION
-
     if fmi == 3:
         notes = root.find("Annotations")
         if notes is None:
