@@ -89,7 +89,7 @@ class SensitivityConfig(Section):
 
 
 CONFIG_SECTIONS = ("control_step_s", "babbling", "training", "trajectory", "tracking", "plant",
-                   "conditions", "refinement")
+                   "conditions", "refinement", "coupling")
 """The config fields a sampled config key may start with (every field of ExperimentConfig that
 decides what a trial computes); a parameter starting with anything else is a leaf."""
 
