@@ -325,14 +325,15 @@ def _simulate(
     else:
         base, algorithm = cfg.control_step_s, "gauss-seidel"
     master = Master(system.build(base_step=base), algorithm=algorithm)
-    rec = master.record(names, every=round(cfg.control_step_s / base))
+    every = round(cfg.control_step_s / base)
+    rec = master.record(names, every=every)
     master.initialize(start_time=0.0)
     until = None
     if stop_distance_m is not None:
         x0 = master.value("plant.hip_x")
 
-        def until(m: Any) -> bool:
-            return m.value("plant.hip_x") - x0 >= stop_distance_m
+        def until(m: Any) -> bool:  # checked on the record's grid: the last sample is the stop
+            return m.tick % every == 0 and m.value("plant.hip_x") - x0 >= stop_distance_m
 
     dt = cfg.control_step_s
     total, chunk = round(duration_s / dt), max(1, round(PROGRESS_EVERY_S / dt))

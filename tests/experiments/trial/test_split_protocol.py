@@ -61,3 +61,28 @@ def test_a_split_trial_with_the_adaptive_step_runs_every_stage():
         assert f"c{cond.id}.success" in result.metrics
         assert np.all(np.isfinite(result.series[f"c{cond.id}.q_hip_l"]))
     assert f"perfect_map.c{cfg.conditions[0].id}.success" in result.metrics
+
+
+def test_a_split_track_stops_on_a_recorded_sample_past_the_success_distance():
+    """The adaptive macro step ends between control steps; the stop is judged where the
+    record samples (every control step), so its last sample is the one that reached it."""
+    from controllers.tracking import TrackingUnit
+    from cosim.system import System
+    from experiments.trial.protocol import _parameters_as_hashed, _track, design, make_plant
+    from models.perfect_map import PlantInverseMap
+
+    cfg = tiny_config(seeds=[1], **{**BABBLE, "plant.mode": "split", "coupling.rtol": 0.1})
+    params = _parameters_as_hashed(expand(cfg)[0])
+    cond = cfg.conditions[-1].model_copy(update={"success_distance_m": 0.002,
+                                                 "time_limit_s": 3.0})
+    plant = make_plant(cfg, params)
+    plant.enter_initialization_mode(0.0)
+    plant.exit_initialization_mode()
+    maps = {leg: PlantInverseMap(plant.physical_parameters, leg) for leg in ("l", "r")}
+    plant.terminate()
+    tracker = TrackingUnit("tracker", design(cfg, params), maps)
+    track = _track(System("stop"), tracker, cfg, params, cond, lambda text: None)
+    travel = track["plant.hip_x"] - track["plant.hip_x"][0]
+    assert travel[-1] >= 0.002 > travel[-2]  # stopped at the first sample past the distance
+    steps = track["time"] / cfg.control_step_s
+    np.testing.assert_allclose(steps, np.round(steps), atol=1e-9)
