@@ -1,2 +1,3 @@
-"""Analysis of a stored run: statistics, per-group summaries and the paper's claims judged on
-them. May import experiments.batch, .trial, .config, .metrics, .errors, .paper_reference."""
+"""Analysis of a stored run: statistics, per-group summaries, the paper's claims judged on them
+and their posterior-predictive probabilities over a run of posterior draws.
+May import experiments.batch, .trial, .config, .metrics, .errors, .paper_reference."""
