@@ -252,7 +252,7 @@ class _Sections:
 
     def _claims_table(self, title: str, head: Sequence[str], rows: list[list[str]],
                       note: str) -> None:
-        self.parts.append(f"<h2>{html.escape(title)}</h2>")
+        self.parts.append(f"<h2>{html.escape(title, quote=False)}</h2>")
         self.parts.append(_html_table(head, rows) + f"<p class='note'>{html.escape(note)}</p>")
         self.markdown.append(f"## {title}\n\n{markdown_table(head, rows)}\n\n{note}")
 
