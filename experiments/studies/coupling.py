@@ -34,8 +34,9 @@ from typing import Any
 import numpy as np
 from pydantic import Field, ValidationError
 
+from cosim.temp_files import write_atomic
 from experiments.config.section import Section, describe
-from experiments.errors import ConfigError
+from experiments.errors import ConfigError, StoreError
 
 ANGLES = [f"plant.q_{j}_{leg}" for leg in ("l", "r") for j in ("hip", "knee")]
 START = {"hip_height": 0.6, "backend": "compiled"}
@@ -315,8 +316,8 @@ def run_study(study: CouplingStudy, out: Path, *, workers: int | None = None,
         rows = {r.trial_id: r for r in store.trials()}
         failed = [r for r in rows.values() if r.status != "done"]
         if failed:
-            raise ConfigError(f"{out}: {len(failed)} point(s) of the coupling study did not "
-                              f"finish; first: {failed[0].trial_id}: {failed[0].error}")
+            raise StoreError(f"{out}: {len(failed)} point(s) of the coupling study did not "
+                             f"finish; first: {failed[0].trial_id}: {failed[0].error}")
         result = []
         for spec in todo:
             row = dict(rows[spec.trial_id].metrics)
@@ -326,5 +327,6 @@ def run_study(study: CouplingStudy, out: Path, *, workers: int | None = None,
                            step_sizes_s=series["step_sizes_s"].tolist())
             result.append(row)
     path = out / "coupling_study.json"
-    path.write_text(json.dumps({"study": study.model_dump(), "points": result}))
+    text = json.dumps({"study": study.model_dump(), "points": result}).encode()
+    write_atomic(path, lambda fh: fh.write(text))
     return path
