@@ -128,3 +128,11 @@ def test_the_report_shows_the_posterior_probability_beside_each_verdict(tiny_swe
     assert tables.count(f"| {PROBABILITY_HEAD} |") == 2  # a claims table per sweep point
     assert tables.count("50 % [9, 91] (1 / 1 / 0 of 2)") == 2 * len(CLAIMS)
     assert PROBABILITY_HEAD in page.read_text()
+
+
+def test_a_posterior_run_that_is_not_one_is_refused_by_the_cli_with_exit_2(tmp_path):
+    plain = _posterior_run(tmp_path / "plain", [_paper_like], posterior=False)
+    out = CliRunner().invoke(cli, ["summary", str(plain), "--claims", "--posterior-run",
+                                   str(plain)])
+    assert out.exit_code == 2
+    assert "not a run over posterior draws" in out.output
