@@ -80,6 +80,18 @@ def format_probability(p: PredictiveClaim) -> str:
             f"({v['holds']} / {v['does not hold']} / {v['undecided']} of {p.draws})")
 
 
+def probability_cell(probabilities: dict[str, PredictiveClaim], key: str) -> str:
+    """The claims table's cell of claim ``key``: :func:`format_probability`, or ``n/a``."""
+    p = probabilities.get(key)
+    return "n/a" if p is None else format_probability(p)
+
+
+def probability_document(p: PredictiveClaim) -> dict[str, Any]:
+    """JSON-able: the probability, its interval, the draws and the verdict counts."""
+    return {"probability": p.probability.estimate, "low": p.probability.low,
+            "high": p.probability.high, "draws": p.draws, "verdicts": dict(p.verdicts)}
+
+
 PROBABILITY_HEAD = "P(holds), posterior predictive"
 PREDICTIVE_NOTE = (
     "P(holds), posterior predictive: the share of the posterior draws at which the experiment, "
@@ -103,7 +115,5 @@ def probabilities_by_key(summary: RunSummary) -> dict[str, PredictiveClaim]:
 def predictive_document(points: list[tuple[Point, list[PredictiveClaim]]]) -> list[dict]:
     """JSON-able: per sweep point, per claim its key, verdict counts, draws and probability."""
     return [{"sweep": dict(point), "claims": [
-        {"key": p.key, "statement": p.statement, "verdicts": dict(p.verdicts),
-         "draws": p.draws, "probability": p.probability.estimate,
-         "low": p.probability.low, "high": p.probability.high} for p in claims]}
+        {"key": p.key, "statement": p.statement, **probability_document(p)} for p in claims]}
         for point, claims in points]

@@ -104,7 +104,7 @@ def _claims(run: Any, fmt: str, probabilities: dict[str, Any] | None) -> str:
         cells = claim_rows(results)
         if probabilities is None:
             return cells
-        return [[*row, _probability(probabilities, r.claim.key)]
+        return [[*row, predictive.probability_cell(probabilities, r.claim.key)]
                 for row, r in zip(cells, results, strict=True)]
 
     if fmt == "json":
@@ -112,9 +112,8 @@ def _claims(run: Any, fmt: str, probabilities: dict[str, Any] | None) -> str:
         for point in document if probabilities is not None else []:
             for claim in point["claims"]:
                 p = probabilities.get(claim["key"])
-                claim["posterior_predictive"] = None if p is None else {
-                    "probability": p.probability.estimate, "low": p.probability.low,
-                    "high": p.probability.high, "draws": p.draws, "verdicts": p.verdicts}
+                claim["posterior_predictive"] = (None if p is None
+                                                 else predictive.probability_document(p))
         return json.dumps(document, indent=2, allow_nan=False)
     if fmt == "csv":
         buffer = io.StringIO()
@@ -133,13 +132,6 @@ def _claims(run: Any, fmt: str, probabilities: dict[str, Any] | None) -> str:
                     ""]
     note = CLAIMS_NOTE + ("" if probabilities is None else " " + predictive.PREDICTIVE_NOTE)
     return "\n".join([*out, *textwrap.wrap(note, CLAIMS_WIDTH)])
-
-
-def _probability(probabilities: dict[str, Any], key: str) -> str:
-    from experiments.analysis.predictive_claims import format_probability
-
-    p = probabilities.get(key)
-    return "n/a" if p is None else format_probability(p)
 
 
 def _predictive(run: Any, fmt: str) -> str:

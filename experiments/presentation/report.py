@@ -231,7 +231,7 @@ class _Sections:
             label = f" ({_kv(point)})" if point else ""
             rows = claims.claim_rows(results)
             if self.probabilities is not None:
-                rows = [[*row, _probability(self.probabilities, r.claim.key)]
+                rows = [[*row, predictive.probability_cell(self.probabilities, r.claim.key)]
                         for row, r in zip(rows, results, strict=True)]
             self._claims_table(f"The paper's claims on this run{label}", head, rows, note)
 
@@ -503,11 +503,6 @@ def _comparison_table(groups: list[GroupSummary], rows: dict[str, TrialRow]) -> 
         "a paired t-test of the per-trial alphas (mean of the legs), the same trials in both "
         "conditions, as in the claims table (the paper does not name its test).</p>"
     )
-
-
-def _probability(probabilities: dict[str, predictive.PredictiveClaim], key: str) -> str:
-    p = probabilities.get(key)
-    return "n/a" if p is None else predictive.format_probability(p)
 
 
 def _html_table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> str:

@@ -91,16 +91,6 @@ class Drive:
         self.study = study
         self.base = load_parameters(PAPER_BIPED)
         self.trajectory = design_trajectory(self.base, TrajectorySpec())
-        self._fmu: Path | None = None
-
-    def tendon_fmu(self, folder: Path) -> Path:
-        """The tendon-motor unit as an FMI 2.0 CS FMU in ``folder``, exported once."""
-        if self._fmu is None:
-            from fmus.python_export import export_python_fmu
-
-            folder.mkdir(parents=True, exist_ok=True)
-            self._fmu = export_python_fmu("tendon-motor", 2, folder / "tendon_motor.fmu")
-        return self._fmu
 
     def parameters(self, stiffness: float) -> Any:
         return self.base.with_values({"tendon.stiffness": float(stiffness)})
